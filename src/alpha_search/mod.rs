@@ -1,0 +1,410 @@
+//! The search for the smallest alpha whose boundary is a valid crown.
+//!
+//! - [`exact`] sweeps the alpha spectrum upward: cells turn interior in radius order, the boundary
+//!   and its defect counts are updated locally, and the full manifold test runs only where the
+//!   cheap counts are clean. It returns the smallest spectrum value that meets the criterion. The
+//!   criterion is not monotone in alpha, so no bisection can promise that.
+//! - [`bisect`] is the paper's search: start at `(A + B) / 2`, lower alpha while the boundary is
+//!   valid, raise it while not, stop when the interior set no longer changes.
+//! - [`fixed`] evaluates one given alpha.
+
+use serde::Serialize;
+
+use crate::classification::{Interval, Radii};
+use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
+use crate::triangulation::complex::CELL_EDGES;
+use crate::triangulation::{Complex, Triangulation, NO_CELL};
+
+/// What a valid crown must satisfy beyond being a closed 2-manifold that covers every point.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Criterion {
+    /// The boundary must be one connected surface.
+    pub single_component: bool,
+}
+
+impl Criterion {
+    /// Whether `report` meets the criterion.
+    pub fn accepts(&self, report: &ManifoldReport) -> bool {
+        report.is_valid_crown() && (!self.single_component || report.components == 1)
+    }
+
+    /// A short name for reports: `manifold+covered[+single-component]`.
+    pub fn name(&self) -> &'static str {
+        if self.single_component {
+            "closed-manifold+all-points-covered+single-component"
+        } else {
+            "closed-manifold+all-points-covered"
+        }
+    }
+}
+
+/// One evaluated alpha.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Step {
+    pub alpha: f64,
+    pub valid: bool,
+    pub open_edges: usize,
+    pub nonmanifold_edges: usize,
+    pub nonmanifold_vertices: usize,
+    pub uncovered_points: usize,
+    pub components: usize,
+}
+
+impl Step {
+    fn new(alpha: f64, valid: bool, r: &ManifoldReport) -> Step {
+        Step {
+            alpha,
+            valid,
+            open_edges: r.open_edges,
+            nonmanifold_edges: r.nonmanifold_edges,
+            nonmanifold_vertices: r.nonmanifold_vertices,
+            uncovered_points: r.uncovered_points,
+            components: r.components,
+        }
+    }
+}
+
+/// The outcome of a search.
+#[derive(Debug, Clone)]
+pub struct Found {
+    /// The chosen alpha.
+    pub alpha: f64,
+    /// Interior flags of the cells at `alpha`.
+    pub interior: Vec<bool>,
+    /// The manifold test at `alpha`.
+    pub report: ManifoldReport,
+    /// Whether `report` meets the criterion (always true for the searches, maybe not for
+    /// [`fixed`]).
+    pub valid: bool,
+    /// Every full evaluation, in order.
+    pub steps: Vec<Step>,
+    /// Spectrum values swept (exact search) or alphas classified (bisection).
+    pub candidates: usize,
+}
+
+/// No alpha in the interval meets the criterion.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("no alpha in [{a}, {b}] gives a {criterion} boundary ({evaluations} evaluated)", a = interval.a, b = interval.b)]
+pub struct NoValidAlpha {
+    pub interval: Interval,
+    pub criterion: &'static str,
+    pub evaluations: usize,
+    pub steps: Vec<Step>,
+}
+
+/// Progress callback: fraction of the work done, in `[0, 1]`.
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// Evaluate one alpha.
+pub fn fixed(
+    t: &Triangulation,
+    complex: &Complex,
+    radii: &Radii,
+    alpha: f64,
+    criterion: Criterion,
+) -> Found {
+    let interior = radii.classify(alpha);
+    let report = manifold::check(t, complex, &interior);
+    let valid = criterion.accepts(&report);
+    Found {
+        alpha,
+        steps: vec![Step::new(alpha, valid, &report)],
+        interior,
+        report,
+        valid,
+        candidates: 1,
+    }
+}
+
+/// The paper's bisection over `[A, B]`.
+pub fn bisect(
+    t: &Triangulation,
+    complex: &Complex,
+    radii: &Radii,
+    interval: Interval,
+    criterion: Criterion,
+) -> Result<Found, NoValidAlpha> {
+    let spectrum = radii.spectrum();
+    let rank = |x: f64| spectrum.partition_point(|&s| s <= x);
+    let (mut lo, mut hi) = (interval.a, interval.b);
+    let mut best: Option<(f64, Vec<bool>, ManifoldReport)> = None;
+    let mut steps = Vec::new();
+    let mut alpha = 0.5 * (lo + hi);
+    // Each step halves [lo, hi]; 2100 halvings exhaust any pair of finite doubles.
+    for _ in 0..2100 {
+        let interior = radii.classify(alpha);
+        let report = manifold::check(t, complex, &interior);
+        let valid = criterion.accepts(&report);
+        steps.push(Step::new(alpha, valid, &report));
+        if valid {
+            hi = alpha;
+            best = Some((alpha, interior, report));
+        } else {
+            lo = alpha;
+        }
+        if rank(lo) == rank(hi) {
+            break;
+        }
+        let next = 0.5 * (lo + hi);
+        if next <= lo || next >= hi {
+            break;
+        }
+        alpha = next;
+    }
+    if best.is_none() {
+        // hi is still B, never evaluated: all cells interior, the convex hull.
+        let interior = radii.classify(interval.b);
+        let report = manifold::check(t, complex, &interior);
+        let valid = criterion.accepts(&report);
+        steps.push(Step::new(interval.b, valid, &report));
+        if valid {
+            best = Some((interval.b, interior, report));
+        }
+    }
+    let candidates = steps.len();
+    match best {
+        Some((alpha, interior, report)) => Ok(Found {
+            alpha,
+            interior,
+            report,
+            valid: true,
+            steps,
+            candidates,
+        }),
+        None => Err(NoValidAlpha {
+            interval,
+            criterion: criterion.name(),
+            evaluations: candidates,
+            steps,
+        }),
+    }
+}
+
+/// The incremental state of the sweep: the interior set and its cheap defect counts.
+struct Sweep<'a> {
+    t: &'a Triangulation,
+    complex: &'a Complex,
+    interior: Vec<bool>,
+    /// Boundary faces on each edge.
+    edge_faces: Vec<u32>,
+    open_edges: usize,
+    nonmanifold_edges: usize,
+    /// Interior cells around each vertex.
+    interior_star: Vec<u32>,
+    multiplicity: Vec<u32>,
+    uncovered_points: usize,
+    /// Whether each vertex was last seen with more than one fan.
+    vertex_bad: Vec<bool>,
+    nonmanifold_vertices: usize,
+    /// Vertices whose star changed since their fans were last counted.
+    dirty: Vec<u32>,
+    is_dirty: Vec<bool>,
+    scratch: FanScratch,
+}
+
+impl<'a> Sweep<'a> {
+    fn new(t: &'a Triangulation, complex: &'a Complex) -> Sweep<'a> {
+        let nv = t.num_vertices();
+        let multiplicity = manifold::multiplicity(t);
+        Sweep {
+            t,
+            complex,
+            interior: vec![false; t.num_cells()],
+            edge_faces: vec![0; complex.num_edges()],
+            open_edges: 0,
+            nonmanifold_edges: 0,
+            interior_star: vec![0; nv],
+            uncovered_points: t.vertex_of_point.len(),
+            multiplicity,
+            vertex_bad: vec![false; nv],
+            nonmanifold_vertices: 0,
+            dirty: Vec::new(),
+            is_dirty: vec![false; nv],
+            scratch: FanScratch::default(),
+        }
+    }
+
+    /// Make cell `c` interior: each of its four facets toggles between boundary and not.
+    fn add(&mut self, c: usize) {
+        let t = self.t;
+        self.interior[c] = true;
+        let cell = t.cells[c];
+        // +1 where the facet opposite local vertex i becomes a boundary face, -1 where it stops.
+        let mut toggle = [0i32; 4];
+        for (i, s) in toggle.iter_mut().enumerate() {
+            let n = t.neighbors[c][i];
+            *s = if n != NO_CELL && self.interior[n as usize] {
+                -1
+            } else {
+                1
+            };
+        }
+        for [j, k] in CELL_EDGES {
+            // The edge (j, k) lies on the two facets opposite the other two local vertices.
+            let delta: i32 = (0..4)
+                .filter(|&i| i != j && i != k)
+                .map(|i| toggle[i])
+                .sum();
+            if delta == 0 {
+                continue;
+            }
+            let Some(e) = self.complex.edge_id(cell[j], cell[k]) else {
+                continue;
+            };
+            let count = &mut self.edge_faces[e as usize];
+            let before = *count;
+            *count = (before as i32 + delta) as u32;
+            let after = *count;
+            self.open_edges = self.open_edges + (after % 2) as usize - (before % 2) as usize;
+            self.nonmanifold_edges =
+                self.nonmanifold_edges + usize::from(after > 2) - usize::from(before > 2);
+        }
+        for &v in &cell {
+            let vi = v as usize;
+            if self.interior_star[vi] == 0 {
+                self.uncovered_points -= self.multiplicity[vi] as usize;
+            }
+            self.interior_star[vi] += 1;
+            if !self.is_dirty[vi] {
+                self.is_dirty[vi] = true;
+                self.dirty.push(v);
+            }
+        }
+    }
+
+    /// Recount the fans of every vertex touched since the last call.
+    fn settle_vertices(&mut self) {
+        while let Some(v) = self.dirty.pop() {
+            let vi = v as usize;
+            self.is_dirty[vi] = false;
+            let bad = vertex_fans(self.t, self.complex, &self.interior, v, &mut self.scratch) > 1;
+            if bad != self.vertex_bad[vi] {
+                self.vertex_bad[vi] = bad;
+                if bad {
+                    self.nonmanifold_vertices += 1;
+                } else {
+                    self.nonmanifold_vertices -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// The smallest spectrum value whose boundary meets `criterion`, by one upward sweep.
+pub fn exact(
+    t: &Triangulation,
+    complex: &Complex,
+    radii: &Radii,
+    interval: Interval,
+    criterion: Criterion,
+    progress: Progress<'_>,
+) -> Result<Found, NoValidAlpha> {
+    let order = radii.order();
+    let mut sweep = Sweep::new(t, complex);
+    let mut steps = Vec::new();
+    let mut candidates = 0usize;
+    let mut next = 0usize;
+    let n = order.len();
+    let tick = (n / 200).max(1);
+    while next < n {
+        let alpha = radii.cell[order[next] as usize];
+        while next < n && radii.cell[order[next] as usize] == alpha {
+            sweep.add(order[next] as usize);
+            next += 1;
+            if next % tick == 0 {
+                progress(next as f64 / n as f64);
+            }
+        }
+        candidates += 1;
+        if sweep.open_edges != 0 || sweep.nonmanifold_edges != 0 || sweep.uncovered_points != 0 {
+            continue;
+        }
+        sweep.settle_vertices();
+        if sweep.nonmanifold_vertices != 0 {
+            continue;
+        }
+        let report = manifold::check(t, complex, &sweep.interior);
+        let valid = criterion.accepts(&report);
+        steps.push(Step::new(alpha, valid, &report));
+        if valid {
+            progress(1.0);
+            return Ok(Found {
+                alpha,
+                interior: sweep.interior,
+                report,
+                valid,
+                steps,
+                candidates,
+            });
+        }
+    }
+    Err(NoValidAlpha {
+        interval,
+        criterion: criterion.name(),
+        evaluations: steps.len(),
+        steps,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two tets glued on a facet, with radii 1 and 2: valid at 1 (one tet) and at 2 (both).
+    fn two_tets() -> Triangulation {
+        Triangulation {
+            vertex_of_point: vec![0, 1, 2, 3, 4],
+            point_of_vertex: vec![0, 1, 2, 3, 4],
+            cells: vec![[0, 1, 2, 3], [4, 1, 3, 2]],
+            neighbors: vec![
+                [1, NO_CELL, NO_CELL, NO_CELL],
+                [0, NO_CELL, NO_CELL, NO_CELL],
+            ],
+            sq_circumradius: vec![1.0, 4.0],
+        }
+    }
+
+    fn interval() -> Interval {
+        Interval {
+            r_min: 0.5,
+            r_max: 2.0,
+            a: 0.45,
+            b: 2.2,
+        }
+    }
+
+    #[test]
+    fn exact_needs_every_point_covered() {
+        let t = two_tets();
+        let k = Complex::new(&t);
+        let radii = Radii::new(&t);
+        let found = exact(
+            &t,
+            &k,
+            &radii,
+            interval(),
+            Criterion::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        // at alpha 1 vertex 4 is uncovered, so the answer is 2
+        assert_eq!(found.alpha, 2.0);
+        assert_eq!(found.report.faces, 6);
+        assert_eq!(found.interior, vec![true, true]);
+        assert_eq!(found.candidates, 2);
+        let fixed1 = fixed(&t, &k, &radii, 1.0, Criterion::default());
+        assert!(!fixed1.valid);
+        assert_eq!(fixed1.report.uncovered_points, 1);
+    }
+
+    #[test]
+    fn bisection_finds_a_valid_alpha_no_smaller_than_exact() {
+        let t = two_tets();
+        let k = Complex::new(&t);
+        let radii = Radii::new(&t);
+        let b = bisect(&t, &k, &radii, interval(), Criterion::default()).unwrap();
+        assert!(b.valid);
+        assert!(b.alpha >= 2.0 && b.alpha <= 2.2);
+        assert_eq!(b.interior, vec![true, true]);
+    }
+}

@@ -1,0 +1,146 @@
+//! The boundary of the interior cells: the crown mesh `M`.
+//!
+//! A facet is a boundary face when exactly one of its two cells is interior (the infinite cell
+//! beyond a hull facet is exterior). It is oriented outward: counter-clockwise seen from the
+//! exterior side, i.e. away from its interior cell (CGAL's `REGULAR` facets in `REGULARIZED` mode).
+
+use glam::DVec3;
+
+use crate::classification::neighbour_interior;
+use crate::triangulation::complex::outward_facet;
+use crate::triangulation::{Complex, Triangulation};
+
+/// Whether facet `f` separates an interior from an exterior cell; if so, the interior cell and
+/// the facet's index in it.
+#[inline]
+pub fn boundary_side(
+    t: &Triangulation,
+    complex: &Complex,
+    interior: &[bool],
+    f: usize,
+) -> Option<(usize, usize)> {
+    let c = complex.facet_cell[f] as usize;
+    let i = complex.facet_index[f] as usize;
+    let inside = interior[c];
+    let other = neighbour_interior(t, interior, c, i);
+    match (inside, other) {
+        (true, false) => Some((c, i)),
+        (false, true) => {
+            let n = t.neighbors[c][i] as usize;
+            let j = t.neighbors[n].iter().position(|&x| x as usize == c)?;
+            Some((n, j))
+        }
+        _ => None,
+    }
+}
+
+/// The outward-oriented boundary faces at the given classification, as vertex-id triples, in
+/// facet-id order.
+pub fn boundary_faces(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Vec<[u32; 3]> {
+    (0..complex.num_facets())
+        .filter_map(|f| boundary_side(t, complex, interior, f))
+        .map(|(c, i)| outward_facet(&t.cells[c], i))
+        .collect()
+}
+
+/// Volume of the solid: the sum of the interior cells' volumes.
+pub fn volume(t: &Triangulation, points: &[DVec3], interior: &[bool]) -> f64 {
+    t.cells
+        .iter()
+        .zip(interior)
+        .filter(|(_, &inside)| inside)
+        .map(|(cell, _)| {
+            let p = cell.map(|v| t.position(points, v));
+            (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]).abs() / 6.0
+        })
+        .sum()
+}
+
+/// Total area of the faces.
+pub fn area(t: &Triangulation, points: &[DVec3], faces: &[[u32; 3]]) -> f64 {
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| t.position(points, v));
+            (b - a).cross(c - a).length() / 2.0
+        })
+        .sum()
+}
+
+/// The boundary as a compact mesh over input indices: its vertices are the input indices of the
+/// boundary points, ascending, and each face indexes that list, rotated to start at its smallest
+/// index (orientation kept), faces sorted. The result does not depend on the backend's numbering.
+pub fn compact(t: &Triangulation, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) {
+    let mut used: Vec<u32> = faces
+        .iter()
+        .flatten()
+        .map(|&v| t.point_of_vertex[v as usize])
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    let local = |v: u32| -> u32 {
+        let p = t.point_of_vertex[v as usize];
+        // `used` holds every point of every face, so the search always succeeds.
+        used.binary_search(&p).unwrap_or(0) as u32
+    };
+    let mut out: Vec<[u32; 3]> = faces
+        .iter()
+        .map(|f| {
+            let g = f.map(local);
+            let k = (0..3).min_by_key(|&k| g[k]).unwrap_or(0);
+            [g[k], g[(k + 1) % 3], g[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    (used, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triangulation::NO_CELL;
+
+    fn one_tet() -> (Triangulation, Vec<DVec3>) {
+        let t = Triangulation {
+            vertex_of_point: vec![0, 1, 2, 3],
+            point_of_vertex: vec![0, 1, 2, 3],
+            cells: vec![[0, 1, 2, 3]],
+            neighbors: vec![[NO_CELL; 4]],
+            sq_circumradius: vec![0.75],
+        };
+        let p = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.0, 0.0, 1.0),
+        ];
+        (t, p)
+    }
+
+    #[test]
+    fn single_interior_tet_is_its_four_outward_facets() {
+        let (t, p) = one_tet();
+        let k = Complex::new(&t);
+        assert!(boundary_faces(&t, &k, &[false]).is_empty());
+        let faces = boundary_faces(&t, &k, &[true]);
+        assert_eq!(faces.len(), 4);
+        // Divergence theorem: the outward faces enclose +volume.
+        let signed: f64 = faces
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| p[v as usize]);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
+        approx::assert_relative_eq!(signed, 1.0 / 6.0, epsilon = 1e-15);
+        approx::assert_relative_eq!(volume(&t, &p, &[true]), 1.0 / 6.0, epsilon = 1e-15);
+        approx::assert_relative_eq!(
+            area(&t, &p, &faces),
+            1.5 + 3f64.sqrt() / 2.0,
+            epsilon = 1e-12
+        );
+        let (used, compacted) = compact(&t, &faces);
+        assert_eq!(used, vec![0, 1, 2, 3]);
+        assert!(compacted.iter().all(|f| f[0] < f[1] && f[0] < f[2]));
+    }
+}

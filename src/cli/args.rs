@@ -1,0 +1,96 @@
+//! The command line as typed, parsed by clap. `super::run` turns it into validated work.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Tree crown shape from a scanned point cloud: a closed, outward-oriented 2-manifold mesh by
+/// alpha shapes over a 3D Delaunay triangulation.
+#[derive(Debug, Parser)]
+#[command(name = "crownshape", version, about, long_about = None)]
+#[command(
+    after_help = "Exit codes: 0 success, 1 no valid alpha found, 2 bad input or usage, \
+3 internal or resource error."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Reconstruct the crown mesh of a point cloud.
+    Reconstruct(ReconstructArgs),
+    /// Print the alpha interval [A, B] = [0.9 r_min, 1.1 r_max] of a point cloud.
+    Interval(InputArgs),
+    /// Triangulate a point cloud and print counts and time.
+    Triangulate(TriangulateArgs),
+}
+
+/// Triangulation backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// CGAL's Delaunay_triangulation_3.
+    Cgal,
+    /// The pure-Rust triangulator.
+    Rust,
+}
+
+/// Alpha search method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SearchArg {
+    /// The smallest value of the alpha spectrum that meets the criterion.
+    Exact,
+    /// The paper's bisection over [A, B].
+    Bisect,
+}
+
+#[derive(Debug, Args)]
+pub struct InputArgs {
+    /// Point cloud: .xyz .txt .csv .asc (text), .ply, .las or .laz.
+    pub input: PathBuf,
+    /// Triangulation backend.
+    #[arg(long, value_enum, default_value_t = BackendArg::Cgal)]
+    pub backend: BackendArg,
+    /// No progress or summary on stderr (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct TriangulateArgs {
+    #[command(flatten)]
+    pub common: InputArgs,
+    /// Write every finite tetrahedron as four 0-based input point indices (a duplicate point is
+    /// named by its first occurrence), ascending within a line, lines sorted.
+    #[arg(long, value_name = "FILE")]
+    pub tets: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct ReconstructArgs {
+    #[command(flatten)]
+    pub common: InputArgs,
+    /// Output mesh (.ply, .obj or .off); default: INPUT's stem + ".crown.ply" in the current
+    /// directory.
+    #[arg(short, long, value_name = "MESH")]
+    pub output: Option<PathBuf>,
+    /// Use this alpha (a radius, in the input's units) instead of searching.
+    #[arg(long, value_name = "R", conflicts_with = "search")]
+    pub alpha: Option<f64>,
+    /// How to search for alpha.
+    #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
+    pub search: SearchArg,
+    /// Also require the crown to be one connected surface.
+    #[arg(long)]
+    pub single_component: bool,
+    /// Write PLY as ASCII instead of binary.
+    #[arg(long)]
+    pub ascii: bool,
+    /// Write a JSON report of the run.
+    #[arg(long, value_name = "R.json")]
+    pub report: Option<PathBuf>,
+    /// Write the boundary points alone (.xyz/.txt/.csv/.asc or .ply).
+    #[arg(long, value_name = "FILE")]
+    pub boundary_points: Option<PathBuf>,
+}

@@ -1,0 +1,283 @@
+//! The command line: parse, validate, run the pipeline, report. Library errors arrive typed and
+//! are given context here; [`exit_code_for`] maps them to the documented exit codes.
+
+mod args;
+pub mod exit;
+mod progress;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+
+use crownshape::alpha_search::{Criterion, NoValidAlpha};
+use crownshape::output::{
+    same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat, Report, Timings,
+    WriteError, WriteOptions,
+};
+use crownshape::pipeline::{prepare, Prepared, Search};
+use crownshape::points::{read_points, ReadError};
+use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
+
+use args::{BackendArg, Cli, Command, InputArgs, ReconstructArgs, SearchArg, TriangulateArgs};
+use progress::Stage;
+
+/// A mistake in the arguments, found before any work.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(String);
+
+/// Parse the arguments and run; every error has been turned into an exit code and a message.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // --help and --version print to stdout and succeed; usage errors exit 2.
+            let _ = e.print();
+            return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
+        }
+    };
+    match run(cli) {
+        Ok(code) => code,
+        Err(err) => {
+            if is_broken_pipe(&err) {
+                return exit::code(exit::SUCCESS);
+            }
+            eprintln!("crownshape: error: {err:#}");
+            exit::code(exit_code_for(&err))
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Reconstruct(a) => reconstruct(a),
+        Command::Interval(a) => interval(a),
+        Command::Triangulate(a) => triangulate(a),
+    }
+}
+
+/// The documented exit code for an error chain.
+pub fn exit_code_for(err: &anyhow::Error) -> u8 {
+    for cause in err.chain() {
+        if cause.is::<NoValidAlpha>() {
+            return exit::NO_VALID_ALPHA;
+        }
+        if cause.is::<ReadError>() || cause.is::<WriteError>() || cause.is::<UsageError>() {
+            return exit::BAD_INPUT;
+        }
+        if let Some(t) = cause.downcast_ref::<TriangulationError>() {
+            return match t {
+                TriangulationError::Backend { .. } => exit::INTERNAL,
+                _ => exit::BAD_INPUT,
+            };
+        }
+    }
+    exit::INTERNAL
+}
+
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+fn backend(b: BackendArg) -> Backend {
+    match b {
+        BackendArg::Cgal => Backend::Cgal,
+        BackendArg::Rust => Backend::Rust,
+    }
+}
+
+fn backend_name(b: BackendArg) -> &'static str {
+    match b {
+        BackendArg::Cgal => "cgal",
+        BackendArg::Rust => "rust",
+    }
+}
+
+/// Read and triangulate, with spinners; returns the prepared cloud and the read time.
+fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
+    let start = Instant::now();
+    let stage = Stage::spinner(common.quiet, &format!("reading {}", common.input.display()));
+    let cloud = read_points(&common.input);
+    stage.finish();
+    let cloud = cloud?;
+    let read_s = start.elapsed().as_secs_f64();
+    let stage = Stage::spinner(
+        common.quiet,
+        &format!("triangulating {} points", cloud.points.len()),
+    );
+    let prepared = prepare(&cloud.points, backend(common.backend));
+    stage.finish();
+    let prepared =
+        prepared.with_context(|| format!("cannot triangulate {}", common.input.display()))?;
+    Ok((prepared, read_s))
+}
+
+fn refuse_input(input: &Path, target: &Path, what: &str) -> Result<()> {
+    if same_file(input, target) {
+        bail!(UsageError(format!(
+            "{what} {} is the input file; refusing to overwrite it",
+            target.display()
+        )));
+    }
+    Ok(())
+}
+
+fn default_output(input: &Path) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "crown".to_string());
+    PathBuf::from(format!("{stem}.crown.ply"))
+}
+
+fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
+    let total = Instant::now();
+    let input = a.common.input.clone();
+    let output = a.output.clone().unwrap_or_else(|| default_output(&input));
+    let format = MeshFormat::from_path(&output)?;
+    if a.ascii && format != MeshFormat::Ply {
+        bail!(UsageError(format!(
+            "--ascii applies to PLY output only, not {}",
+            output.display()
+        )));
+    }
+    refuse_input(&input, &output, "output mesh")?;
+    if let Some(p) = &a.report {
+        refuse_input(&input, p, "report")?;
+    }
+    if let Some(p) = &a.boundary_points {
+        refuse_input(&input, p, "boundary points file")?;
+    }
+    let search = match (a.alpha, a.search) {
+        (Some(alpha), _) if !(alpha.is_finite() && alpha > 0.0) => {
+            bail!(UsageError(format!(
+                "--alpha must be a positive finite radius, not {alpha}"
+            )))
+        }
+        (Some(alpha), _) => Search::Fixed(alpha),
+        (None, SearchArg::Exact) => Search::Exact,
+        (None, SearchArg::Bisect) => Search::Bisect,
+    };
+    let criterion = Criterion {
+        single_component: a.single_component,
+    };
+
+    let (prepared, read_s) = read_and_prepare(&a.common)?;
+    let start = Instant::now();
+    let stage = Stage::bar(a.common.quiet, &format!("{} alpha search", search.name()));
+    let crown = prepared.crown(search, criterion, &mut |f| stage.set_fraction(f));
+    stage.finish();
+    let crown = crown.with_context(|| format!("no crown for {}", input.display()))?;
+    let search_s = start.elapsed().as_secs_f64();
+    if !crown.found.valid {
+        let r = &crown.found.report;
+        eprintln!(
+            "crownshape: warning: at alpha {} the boundary is not a valid crown: {} non-manifold \
+             edges, {} non-manifold vertices, {} uncovered points, {} components; writing it anyway",
+            crown.found.alpha,
+            r.nonmanifold_edges,
+            r.nonmanifold_vertices,
+            r.uncovered_points,
+            r.components
+        );
+    }
+
+    let start = Instant::now();
+    let mesh = Mesh {
+        vertices: crown
+            .vertex_points
+            .iter()
+            .map(|&i| prepared.original(i))
+            .collect(),
+        faces: crown.faces.clone(),
+        face_alpha: None,
+    };
+    let opts = WriteOptions { ascii: a.ascii };
+    write_mesh(&output, &mesh, &opts)?;
+    if let Some(p) = &a.boundary_points {
+        write_points(p, &mesh.vertices, &opts)?;
+    }
+    let write_s = start.elapsed().as_secs_f64();
+    let total_s = total.elapsed().as_secs_f64();
+    let timings = Timings {
+        read_s,
+        triangulate_s: prepared.triangulate_s,
+        classify_s: prepared.classify_s,
+        search_s,
+        write_s,
+        total_s,
+    };
+    if let Some(p) = &a.report {
+        let report = Report::new(
+            &input,
+            backend_name(a.common.backend),
+            &prepared,
+            &crown,
+            search.name(),
+            criterion.name(),
+            timings,
+        );
+        report.write(p)?;
+    }
+    if !a.common.quiet {
+        eprintln!(
+            "crownshape: {}: {} points, alpha {:.6}, {} points on boundary, {} faces, volume {:.4}, \
+             area {:.4}, genus {}, {:.2} s -> {}",
+            input.display(),
+            prepared.triangulation.vertex_of_point.len(),
+            crown.found.alpha,
+            crown.vertex_points.len(),
+            crown.faces.len(),
+            crown.volume,
+            crown.area,
+            crown
+                .found
+                .report
+                .genus
+                .map_or_else(|| "-".to_string(), |g| g.to_string()),
+            total_s,
+            output.display()
+        );
+    }
+    Ok(exit::code(exit::SUCCESS))
+}
+
+fn interval(a: InputArgs) -> Result<ExitCode> {
+    let (prepared, _) = read_and_prepare(&a)?;
+    let i = prepared.interval;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "r_min {}", i.r_min)?;
+    writeln!(out, "r_max {}", i.r_max)?;
+    writeln!(out, "A {}", i.a)?;
+    writeln!(out, "B {}", i.b)?;
+    out.flush()?;
+    Ok(exit::code(exit::SUCCESS))
+}
+
+fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {
+    if let Some(p) = &a.tets {
+        refuse_input(&a.common.input, p, "tetrahedra file")?;
+    }
+    let (prepared, read_s) = read_and_prepare(&a.common)?;
+    let t = &prepared.triangulation;
+    if let Some(p) = &a.tets {
+        let canonical = canonical_tets(t);
+        write_atomically(p, |w| write_tets(&canonical, w))?;
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "backend {}", backend_name(a.common.backend))?;
+    writeln!(out, "points {}", t.vertex_of_point.len())?;
+    writeln!(out, "unique_points {}", t.num_vertices())?;
+    writeln!(out, "cells {}", t.num_cells())?;
+    writeln!(out, "read_s {read_s:.3}")?;
+    writeln!(out, "triangulate_s {:.3}", prepared.triangulate_s)?;
+    out.flush()?;
+    Ok(exit::code(exit::SUCCESS))
+}

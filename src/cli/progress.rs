@@ -1,0 +1,55 @@
+//! Progress on stderr: spinners for stages that cannot report, a bar for the alpha sweep. Drawn
+//! only on a terminal and never with `--quiet`.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::time::Duration;
+
+/// A stage's progress indicator.
+pub struct Stage {
+    bar: ProgressBar,
+}
+
+impl Stage {
+    /// A spinner with `message`, ticking by itself.
+    pub fn spinner(quiet: bool, message: &str) -> Stage {
+        let bar = ProgressBar::with_draw_target(None, target(quiet));
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.set_message(message.to_string());
+        bar.enable_steady_tick(Duration::from_millis(120));
+        Stage { bar }
+    }
+
+    /// A bar from 0 to 1000 with `message`.
+    pub fn bar(quiet: bool, message: &str) -> Stage {
+        let bar = ProgressBar::with_draw_target(Some(1000), target(quiet));
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message(message.to_string());
+        Stage { bar }
+    }
+
+    /// Set the fraction done, in `[0, 1]`.
+    pub fn set_fraction(&self, f: f64) {
+        self.bar.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);
+    }
+
+    /// Remove the indicator from the terminal.
+    pub fn finish(self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn target(quiet: bool) -> ProgressDrawTarget {
+    if quiet {
+        ProgressDrawTarget::hidden()
+    } else {
+        // indicatif draws nothing when stderr is not a terminal.
+        ProgressDrawTarget::stderr()
+    }
+}

@@ -1,0 +1,378 @@
+//! The manifold test: a typed report of everything that keeps the boundary from being a closed,
+//! outward-oriented 2-manifold that encloses every input point.
+//!
+//! [`check`] inspects a classification from scratch. The alpha sweep keeps the cheap counts
+//! (edges, coverage) incrementally and uses [`vertex_fans`] locally, then confirms each candidate
+//! with [`check`].
+
+use serde::Serialize;
+
+use crate::boundary::boundary_side;
+use crate::triangulation::complex::outward_facet;
+use crate::triangulation::{Complex, Triangulation};
+
+/// At most this many defects of each kind are named in a report.
+pub const MAX_EXAMPLES: usize = 5;
+
+/// One named defect, in input indices (0-based, first occurrence of duplicate points).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Defect {
+    /// An edge on exactly one boundary face (cannot happen for a boundary of cells; kept as a check).
+    OpenEdge { points: [u32; 2] },
+    /// An edge shared by more than two boundary faces.
+    NonManifoldEdge { points: [u32; 2], faces: u32 },
+    /// A vertex whose boundary faces form more than one fan.
+    NonManifoldVertex { point: u32, fans: u32 },
+    /// An edge whose two faces traverse it in the same direction.
+    OrientationConflict { points: [u32; 2] },
+    /// An input point on no interior cell: outside the solid.
+    UncoveredPoint { point: u32 },
+}
+
+/// Everything the manifold test measured.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ManifoldReport {
+    /// Boundary faces.
+    pub faces: usize,
+    /// Edges of boundary faces.
+    pub edges: usize,
+    /// Vertices of boundary faces (boundary points).
+    pub vertices: usize,
+    /// Edges on an odd number of boundary faces (one, for a surface with holes).
+    pub open_edges: usize,
+    /// Edges on more than two boundary faces.
+    pub nonmanifold_edges: usize,
+    /// Vertices whose boundary faces form more than one fan.
+    pub nonmanifold_vertices: usize,
+    /// Edges on two faces that traverse it in the same direction.
+    pub orientation_conflicts: usize,
+    /// Input points on no interior cell (duplicates each counted).
+    pub uncovered_points: usize,
+    /// Connected components of the boundary (faces joined through shared edges).
+    pub components: usize,
+    /// `V - E + F` of the boundary.
+    pub euler_characteristic: i64,
+    /// Total genus `components - chi / 2`, when the boundary is a closed manifold.
+    pub genus: Option<i64>,
+    /// The first few defects of each kind.
+    pub examples: Vec<Defect>,
+}
+
+impl ManifoldReport {
+    /// A closed, consistently oriented 2-manifold (edges and vertices), possibly empty.
+    pub fn is_closed_manifold(&self) -> bool {
+        self.open_edges == 0
+            && self.nonmanifold_edges == 0
+            && self.nonmanifold_vertices == 0
+            && self.orientation_conflicts == 0
+    }
+
+    /// A non-empty closed manifold enclosing every input point.
+    pub fn is_valid_crown(&self) -> bool {
+        self.faces > 0 && self.is_closed_manifold() && self.uncovered_points == 0
+    }
+}
+
+/// Count the fans of boundary faces around vertex `v`: the connected components of its link in
+/// the boundary surface. A manifold vertex has at most one; `0` means `v` is on no boundary face.
+pub fn vertex_fans(
+    t: &Triangulation,
+    complex: &Complex,
+    interior: &[bool],
+    v: u32,
+    scratch: &mut FanScratch,
+) -> u32 {
+    scratch.links.clear();
+    for &c in complex.star(v) {
+        let c = c as usize;
+        if !interior[c] {
+            continue;
+        }
+        let cell = &t.cells[c];
+        for i in 0..4 {
+            if cell[i] == v || crate::classification::neighbour_interior(t, interior, c, i) {
+                continue;
+            }
+            // facet i of c is a boundary face through v: its link edge joins the other two.
+            let mut ends = [0u32; 2];
+            let mut k = 0;
+            for (j, &w) in cell.iter().enumerate() {
+                if j != i && w != v {
+                    ends[k] = w;
+                    k += 1;
+                }
+            }
+            scratch.links.push(ends);
+        }
+    }
+    scratch.count_components()
+}
+
+/// Reusable buffers for [`vertex_fans`].
+#[derive(Debug, Default)]
+pub struct FanScratch {
+    links: Vec<[u32; 2]>,
+    nodes: Vec<u32>,
+    parent: Vec<u32>,
+}
+
+impl FanScratch {
+    fn count_components(&mut self) -> u32 {
+        if self.links.is_empty() {
+            return 0;
+        }
+        self.nodes.clear();
+        for l in &self.links {
+            self.nodes.extend_from_slice(l);
+        }
+        self.nodes.sort_unstable();
+        self.nodes.dedup();
+        self.parent.clear();
+        self.parent.extend(0..self.nodes.len() as u32);
+        let mut components = self.nodes.len() as u32;
+        for k in 0..self.links.len() {
+            let [a, b] = self.links[k];
+            let ia = self.nodes.binary_search(&a).unwrap_or(0) as u32;
+            let ib = self.nodes.binary_search(&b).unwrap_or(0) as u32;
+            let (ra, rb) = (find(&mut self.parent, ia), find(&mut self.parent, ib));
+            if ra != rb {
+                self.parent[ra as usize] = rb;
+                components -= 1;
+            }
+        }
+        components
+    }
+}
+
+/// Union-find root with path halving.
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[parent[x as usize] as usize];
+        parent[x as usize] = p;
+        x = p;
+    }
+    x
+}
+
+/// For every vertex, how many input points it stands for (duplicates merged into it).
+pub fn multiplicity(t: &Triangulation) -> Vec<u32> {
+    let mut m = vec![0u32; t.num_vertices()];
+    for &v in &t.vertex_of_point {
+        m[v as usize] += 1;
+    }
+    m
+}
+
+/// The full manifold test of the boundary of `interior`.
+pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> ManifoldReport {
+    let mut report = ManifoldReport::default();
+    let name = |v: u32| t.point_of_vertex[v as usize];
+    let name_edge = |a: u32, b: u32| {
+        let (p, q) = (name(a), name(b));
+        [p.min(q), p.max(q)]
+    };
+
+    // Boundary faces, and per edge: how many faces, the direction balance, the first face.
+    let ne = complex.num_edges();
+    let mut edge_faces = vec![0u32; ne];
+    let mut edge_direction = vec![0i32; ne];
+    let mut edge_first = vec![u32::MAX; ne];
+    let mut faces: Vec<[u32; 3]> = Vec::new();
+    let mut face_edges: Vec<[u32; 3]> = Vec::new();
+    for f in 0..complex.num_facets() {
+        let Some((c, i)) = boundary_side(t, complex, interior, f) else {
+            continue;
+        };
+        let tri = outward_facet(&t.cells[c], i);
+        let mut ids = [0u32; 3];
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            // Every facet edge is an edge of the triangulation.
+            let e = complex.edge_id(a, b).unwrap_or(0) as usize;
+            edge_faces[e] += 1;
+            edge_direction[e] += if a < b { 1 } else { -1 };
+            ids[k] = e as u32;
+        }
+        faces.push(tri);
+        face_edges.push(ids);
+    }
+    report.faces = faces.len();
+
+    // Faces joined through shared edges.
+    let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
+    let mut components = faces.len();
+    for (fi, ids) in face_edges.iter().enumerate() {
+        for &e in ids {
+            let e = e as usize;
+            if edge_first[e] == u32::MAX {
+                edge_first[e] = fi as u32;
+            } else {
+                let (ra, rb) = (
+                    find(&mut parent, fi as u32),
+                    find(&mut parent, edge_first[e]),
+                );
+                if ra != rb {
+                    parent[ra as usize] = rb;
+                    components -= 1;
+                }
+            }
+        }
+    }
+    report.components = components;
+
+    let endpoints = if faces.is_empty() {
+        Vec::new()
+    } else {
+        complex.edge_endpoints()
+    };
+    let mut examples = [0usize; 5];
+    let mut push = |report: &mut ManifoldReport, kind: usize, d: Defect| {
+        if examples[kind] < MAX_EXAMPLES {
+            examples[kind] += 1;
+            report.examples.push(d);
+        }
+    };
+    for e in 0..ne {
+        let n = edge_faces[e];
+        if n == 0 {
+            continue;
+        }
+        report.edges += 1;
+        let [a, b] = endpoints[e];
+        if n % 2 == 1 {
+            report.open_edges += 1;
+            push(
+                &mut report,
+                0,
+                Defect::OpenEdge {
+                    points: name_edge(a, b),
+                },
+            );
+        } else if n > 2 {
+            report.nonmanifold_edges += 1;
+            push(
+                &mut report,
+                1,
+                Defect::NonManifoldEdge {
+                    points: name_edge(a, b),
+                    faces: n,
+                },
+            );
+        } else if edge_direction[e] != 0 {
+            report.orientation_conflicts += 1;
+            push(
+                &mut report,
+                3,
+                Defect::OrientationConflict {
+                    points: name_edge(a, b),
+                },
+            );
+        }
+    }
+
+    // Vertices: fans of boundary faces, and coverage.
+    let nv = t.num_vertices();
+    let mut on_boundary = vec![false; nv];
+    for tri in &faces {
+        for &v in tri {
+            on_boundary[v as usize] = true;
+        }
+    }
+    let mut scratch = FanScratch::default();
+    for v in 0..nv as u32 {
+        if !on_boundary[v as usize] {
+            continue;
+        }
+        report.vertices += 1;
+        let fans = vertex_fans(t, complex, interior, v, &mut scratch);
+        if fans > 1 {
+            report.nonmanifold_vertices += 1;
+            push(
+                &mut report,
+                2,
+                Defect::NonManifoldVertex {
+                    point: name(v),
+                    fans,
+                },
+            );
+        }
+    }
+    let mut covered = vec![false; nv];
+    for (cell, &inside) in t.cells.iter().zip(interior) {
+        if inside {
+            for &v in cell {
+                covered[v as usize] = true;
+            }
+        }
+    }
+    for (p, &v) in t.vertex_of_point.iter().enumerate() {
+        if !covered[v as usize] {
+            report.uncovered_points += 1;
+            push(&mut report, 4, Defect::UncoveredPoint { point: p as u32 });
+        }
+    }
+
+    report.euler_characteristic =
+        report.vertices as i64 - report.edges as i64 + report.faces as i64;
+    if report.is_closed_manifold() && report.euler_characteristic % 2 == 0 {
+        report.genus = Some(report.components as i64 - report.euler_characteristic / 2);
+    }
+    report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triangulation::NO_CELL;
+
+    /// Two tetrahedra sharing only vertex 0: a pinched vertex when both are interior.
+    fn bowtie() -> Triangulation {
+        Triangulation {
+            vertex_of_point: vec![0, 1, 2, 3, 4, 5, 6, 0],
+            point_of_vertex: vec![0, 1, 2, 3, 4, 5, 6],
+            cells: vec![[0, 1, 2, 3], [0, 4, 5, 6]],
+            neighbors: vec![[NO_CELL; 4], [NO_CELL; 4]],
+            sq_circumradius: vec![1.0, 1.0],
+        }
+    }
+
+    #[test]
+    fn single_tet_is_a_genus_zero_sphere() {
+        let t = Triangulation {
+            vertex_of_point: vec![0, 1, 2, 3],
+            point_of_vertex: vec![0, 1, 2, 3],
+            cells: vec![[0, 1, 2, 3]],
+            neighbors: vec![[NO_CELL; 4]],
+            sq_circumradius: vec![1.0],
+        };
+        let k = Complex::new(&t);
+        let r = check(&t, &k, &[true]);
+        assert!(r.is_valid_crown(), "{r:?}");
+        assert_eq!((r.faces, r.edges, r.vertices), (4, 6, 4));
+        assert_eq!(r.euler_characteristic, 2);
+        assert_eq!(r.genus, Some(0));
+        assert_eq!(r.components, 1);
+
+        let empty = check(&t, &k, &[false]);
+        assert_eq!(empty.uncovered_points, 4);
+        assert!(!empty.is_valid_crown());
+    }
+
+    #[test]
+    fn pinched_vertex_is_reported_with_its_fans() {
+        let t = bowtie();
+        let k = Complex::new(&t);
+        let r = check(&t, &k, &[true, true]);
+        assert_eq!(r.nonmanifold_vertices, 1);
+        assert_eq!(r.nonmanifold_edges, 0);
+        assert_eq!(r.components, 2);
+        assert!(r
+            .examples
+            .contains(&Defect::NonManifoldVertex { point: 0, fans: 2 }));
+        assert!(!r.is_valid_crown());
+        let one = check(&t, &k, &[true, false]);
+        assert_eq!(one.uncovered_points, 3);
+        assert_eq!(one.nonmanifold_vertices, 0);
+    }
+}

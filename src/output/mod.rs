@@ -1,0 +1,26 @@
+//! Writing results: triangle meshes (PLY, OBJ, OFF), point clouds (xyz, CSV, PLY).
+//!
+//! Every file is written atomically through [`write_atomically`]: into a temporary file beside the
+//! target, synced, then renamed over it, so a failed or interrupted run never leaves a torn file or
+//! clobbers an old one. The format follows the extension ([`MeshFormat::from_path`],
+//! [`PointFormat::from_path`]).
+//!
+//! Coordinates are written exactly as they are held: binary PLY stores `double`s (georeferenced
+//! coordinates near 1e6 m would lose centimetres as `float`), and the text formats use the shortest
+//! decimal that parses back to the same `f64`. Writers stream through a reusable buffer, with no
+//! allocation per vertex or face.
+
+mod atomic;
+mod encode;
+mod error;
+mod format;
+mod mesh;
+mod points;
+mod report;
+
+pub use atomic::{check_target, same_file, write_atomically};
+pub use error::WriteError;
+pub use format::{MeshFormat, PointFormat, WriteOptions};
+pub use mesh::{write_mesh, Mesh};
+pub use points::write_points;
+pub use report::{IntervalReport, Report, SearchReport, Timings};

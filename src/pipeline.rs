@@ -1,0 +1,126 @@
+//! The stages wired together: recentred points -> triangulation -> classification -> search ->
+//! boundary. The binary adds reading, writing and the command line around it.
+
+use std::time::Instant;
+
+use glam::DVec3;
+
+use crate::alpha_search::{self, Criterion, Found, NoValidAlpha};
+use crate::boundary;
+use crate::classification::{Interval, Radii};
+use crate::points::{recentre, Recentred};
+use crate::triangulation::{Backend, Complex, Triangulation, TriangulationError};
+
+/// How to choose alpha.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Search {
+    /// The smallest spectrum value meeting the criterion (an upward sweep).
+    Exact,
+    /// The paper's bisection from `(A + B) / 2`.
+    Bisect,
+    /// A given alpha.
+    Fixed(f64),
+}
+
+impl Search {
+    /// `exact`, `bisect` or `fixed`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Search::Exact => "exact",
+            Search::Bisect => "bisect",
+            Search::Fixed(_) => "fixed",
+        }
+    }
+}
+
+/// The triangulated, classified cloud: everything that does not depend on alpha.
+#[derive(Debug)]
+pub struct Prepared {
+    /// The points shifted by `recentred.shift` (exactly).
+    pub recentred: Recentred,
+    pub triangulation: Triangulation,
+    pub complex: Complex,
+    pub radii: Radii,
+    pub interval: Interval,
+    /// Seconds spent triangulating.
+    pub triangulate_s: f64,
+    /// Seconds spent on radii, the facet/edge index and the interval.
+    pub classify_s: f64,
+}
+
+/// Recentre, triangulate and classify `points`.
+pub fn prepare(points: &[DVec3], backend: Backend) -> Result<Prepared, TriangulationError> {
+    let recentred = recentre(points);
+    let start = Instant::now();
+    let triangulation = backend.triangulator().triangulate(&recentred.points)?;
+    let triangulate_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let complex = Complex::new(&triangulation);
+    let radii = Radii::new(&triangulation);
+    let interval = Interval::new(&triangulation, &complex, &recentred.points, &radii);
+    let classify_s = start.elapsed().as_secs_f64();
+    Ok(Prepared {
+        recentred,
+        triangulation,
+        complex,
+        radii,
+        interval,
+        triangulate_s,
+        classify_s,
+    })
+}
+
+/// The crown at the chosen alpha.
+#[derive(Debug, Clone)]
+pub struct Crown {
+    /// The search's outcome (alpha, interior cells, manifold report, steps).
+    pub found: Found,
+    /// Input indices of the boundary points, ascending: the mesh's vertices.
+    pub vertex_points: Vec<u32>,
+    /// Outward faces over `vertex_points`.
+    pub faces: Vec<[u32; 3]>,
+    /// Volume of the interior cells.
+    pub volume: f64,
+    /// Area of the boundary.
+    pub area: f64,
+}
+
+impl Prepared {
+    /// Choose alpha and extract the crown.
+    pub fn crown(
+        &self,
+        search: Search,
+        criterion: Criterion,
+        progress: alpha_search::Progress<'_>,
+    ) -> Result<Crown, NoValidAlpha> {
+        let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
+        let found = match search {
+            Search::Exact => alpha_search::exact(t, k, r, self.interval, criterion, progress)?,
+            Search::Bisect => alpha_search::bisect(t, k, r, self.interval, criterion)?,
+            Search::Fixed(alpha) => alpha_search::fixed(t, k, r, alpha, criterion),
+        };
+        Ok(self.extract(found))
+    }
+
+    /// The boundary mesh, volume and area of a search's classification.
+    pub fn extract(&self, found: Found) -> Crown {
+        let t = &self.triangulation;
+        let points = &self.recentred.points;
+        let faces = boundary::boundary_faces(t, &self.complex, &found.interior);
+        let volume = boundary::volume(t, points, &found.interior);
+        let area = boundary::area(t, points, &faces);
+        let (vertex_points, faces) = boundary::compact(t, &faces);
+        Crown {
+            found,
+            vertex_points,
+            faces,
+            volume,
+            area,
+        }
+    }
+
+    /// The input point `i` in the input's own coordinates (exact: the shift is exact).
+    pub fn original(&self, i: u32) -> DVec3 {
+        self.recentred.points[i as usize] + self.recentred.shift
+    }
+}

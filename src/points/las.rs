@@ -1,0 +1,446 @@
+//! The LAS and LAZ reader, over the `las` crate (with its `laz` feature).
+//!
+//! Coordinates are the `las` crate's: the stored integers times the header's scale plus its
+//! offset, in `f64`. Points are read in batches, so memory follows the points actually present.
+//!
+//! Before the `las` crate sees the file, the header's sizes are checked against the file: point
+//! count times record length must not overflow a file offset, an extended VLR must lie inside the
+//! file, and a LAZ chunk table may not claim more chunks than the file could hold. Each of these
+//! would otherwise make `las` or `laz` panic or attempt an allocation far larger than the file.
+
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::path::Path;
+
+use glam::DVec3;
+use las::PointDataBuilder;
+
+use super::error::ReadError;
+use super::{guard, Format};
+
+/// Points decoded per call into the `las` crate.
+const BATCH: u64 = 1 << 16;
+
+/// Bytes of an extended VLR's header, before its data.
+const EVLR_HEADER_LEN: u64 = 60;
+
+/// Offset of the record length (a `u64`) within an extended VLR's header.
+const EVLR_LENGTH_OFFSET: u64 = 20;
+
+/// Reads the points of a LAS or LAZ file, and whether it was compressed.
+pub(crate) fn read_las(path: &Path) -> Result<(Vec<DVec3>, Format), ReadError> {
+    let io = |e| ReadError::io(path, e);
+    let file = File::open(path).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let mut input = BufReader::new(file);
+    let raw = las::raw::Header::read_from(&mut input).map_err(|source| ReadError::Las {
+        path: path.to_path_buf(),
+        point: None,
+        source,
+    })?;
+    check_raw_header(path, &raw, file_len, &mut input)?;
+    input.rewind().map_err(io)?;
+    guard(path, "las", move || {
+        read_checked(path, &raw, file_len, input)
+    })
+}
+
+fn header_error(path: &Path, problem: String) -> ReadError {
+    ReadError::LasHeader {
+        path: path.to_path_buf(),
+        problem,
+    }
+}
+
+/// Reads a little-endian `u64` (or `i64` bits) at `position`, if the file holds one there.
+fn read_u64_at<R: Read + Seek>(input: &mut R, position: u64, file_len: u64) -> Option<u64> {
+    if position.checked_add(8)? > file_len {
+        return None;
+    }
+    input.seek(SeekFrom::Start(position)).ok()?;
+    let mut buf = [0u8; 8];
+    input.read_exact(&mut buf).ok()?;
+    Some(u64::from_le_bytes(buf))
+}
+
+/// Checks the sizes in the header that the `las` and `laz` crates trust.
+fn check_raw_header<R: Read + Seek>(
+    path: &Path,
+    raw: &las::raw::Header,
+    file_len: u64,
+    input: &mut R,
+) -> Result<(), ReadError> {
+    let record_len = u64::from(raw.point_data_record_length);
+    let legacy = u64::from(raw.number_of_point_records);
+    let large = raw.large_file.map_or(0, |lf| lf.number_of_point_records);
+    let count = legacy.max(large);
+    let offset = u64::from(raw.offset_to_point_data);
+    if count
+        .checked_mul(record_len)
+        .and_then(|bytes| bytes.checked_add(offset))
+        .is_none()
+    {
+        return Err(header_error(
+            path,
+            format!("{count} points of {record_len} bytes overflow a 64-bit file offset"),
+        ));
+    }
+
+    if let Some(evlr) = raw.evlr {
+        let start = evlr.start_of_first_evlr;
+        let outside = |what: &str| {
+            header_error(
+                path,
+                format!(
+                    "the first extended VLR (at byte {start}) {what} past the end of the file \
+                     ({file_len} bytes)"
+                ),
+            )
+        };
+        let data_start = start
+            .checked_add(EVLR_HEADER_LEN)
+            .filter(|&end| end <= file_len)
+            .ok_or_else(|| outside("starts"))?;
+        let len = read_u64_at(input, start + EVLR_LENGTH_OFFSET, file_len)
+            .ok_or_else(|| outside("starts"))?;
+        if overflows_or_exceeds(data_start.checked_add(len), file_len) {
+            return Err(outside("ends"));
+        }
+    }
+
+    let compressed = raw.point_data_record_format & 0x80 != 0;
+    if compressed {
+        check_chunk_table(path, offset, file_len, input)?;
+    }
+    Ok(())
+}
+
+/// `laz` allocates the chunk table for the count it reads before reading the entries. Every chunk
+/// starts with one raw point record (20 bytes or more), so a file cannot hold more chunks than a
+/// eighth of its size.
+fn check_chunk_table<R: Read + Seek>(
+    path: &Path,
+    data_start: u64,
+    file_len: u64,
+    input: &mut R,
+) -> Result<(), ReadError> {
+    // Where `laz` looks for the table: at the start of the point data, or else in the last eight
+    // bytes of the file. A missing table is left for `laz` to report.
+    let after = |pos: Option<u64>| pos.filter(|&p| p as i64 > data_start as i64);
+    let table = after(read_u64_at(input, data_start, file_len)).or_else(|| {
+        let last = file_len.checked_sub(8)?;
+        after(read_u64_at(input, last, file_len))
+    });
+    let Some(table) = table else { return Ok(()) };
+    let Some(chunks) = table
+        .checked_add(4)
+        .and_then(|at| read_u64_at(input, at, file_len))
+        .map(|word| word & 0xffff_ffff)
+    else {
+        // The table lies past the end: `laz` fails on it with an I/O error.
+        return Ok(());
+    };
+    if chunks > file_len / 8 {
+        return Err(header_error(
+            path,
+            format!("the LAZ chunk table claims {chunks} chunks in a file of {file_len} bytes"),
+        ));
+    }
+    Ok(())
+}
+
+/// Whether an end offset overflowed (`None`) or lies past `limit`.
+fn overflows_or_exceeds(end: Option<u64>, limit: u64) -> bool {
+    end.map_or(true, |end| end > limit)
+}
+
+fn read_checked(
+    path: &Path,
+    raw: &las::raw::Header,
+    file_len: u64,
+    input: BufReader<File>,
+) -> Result<(Vec<DVec3>, Format), ReadError> {
+    let las_error = |point, source| ReadError::Las {
+        path: path.to_path_buf(),
+        point,
+        source,
+    };
+    let mut reader = las::Reader::new(input).map_err(|e| las_error(None, e))?;
+    let header = reader.header();
+    let declared = header.number_of_points();
+    let compressed = header.point_format().is_compressed;
+    let record_len = u64::from(header.point_format().len());
+    let mut batch = PointDataBuilder::new().for_header(header).build();
+
+    if !compressed {
+        check_point_records(path, raw, file_len, declared, record_len)?;
+    }
+    // A capacity hint only: bounded by the file's size when compressed.
+    let hint = if compressed {
+        declared.min(file_len)
+    } else {
+        declared
+    };
+    let mut points = Vec::with_capacity(usize::try_from(hint).unwrap_or(0));
+    while (points.len() as u64) < declared {
+        let first = points.len() as u64;
+        let n = reader
+            .fill_points(BATCH, &mut batch)
+            .map_err(|e| las_error(Some(first), e))?;
+        if n == 0 {
+            break;
+        }
+        points.extend(
+            batch
+                .x()
+                .zip(batch.y())
+                .zip(batch.z())
+                .map(|((x, y), z)| DVec3::new(x, y, z)),
+        );
+    }
+    let found = points.len() as u64;
+    if found != declared {
+        return Err(ReadError::LasCountMismatch {
+            path: path.to_path_buf(),
+            declared,
+            found,
+        });
+    }
+    let format = if compressed { Format::Laz } else { Format::Las };
+    Ok((points, format))
+}
+
+/// In an uncompressed file the point records fill the bytes from the point data offset to the
+/// first extended VLR (or internal waveform data, or the end of the file): their number must be
+/// the header's count. Less than one record of padding is tolerated; where extended VLRs follow,
+/// padding of any length is (the format allows it), so only a shortfall is an error.
+fn check_point_records(
+    path: &Path,
+    raw: &las::raw::Header,
+    file_len: u64,
+    declared: u64,
+    record_len: u64,
+) -> Result<(), ReadError> {
+    if record_len == 0 {
+        return Err(header_error(path, "point record length is 0".to_string()));
+    }
+    let offset = u64::from(raw.offset_to_point_data);
+    let evlr_start = raw.evlr.map(|e| e.start_of_first_evlr);
+    // Global encoding bit 1: waveform data packets inside this file.
+    let waveform_start = raw
+        .start_of_waveform_data_packet_record
+        .filter(|_| raw.global_encoding & 2 != 0);
+    let end = [evlr_start, waveform_start]
+        .into_iter()
+        .flatten()
+        .filter(|&p| p > offset && p <= file_len)
+        .fold(file_len, u64::min);
+    let found = end.saturating_sub(offset) / record_len;
+    let followed = end < file_len;
+    if found < declared || (found > declared && !followed) {
+        return Err(ReadError::LasCountMismatch {
+            path: path.to_path_buf(),
+            declared,
+            found,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::points::read_points;
+    use las::{Builder, Point, Transform, Vector, Writer};
+    use std::path::PathBuf;
+
+    /// cm-rounded coordinates around a georeferenced offset.
+    fn sample(n: usize) -> Vec<DVec3> {
+        (0..n)
+            .map(|i| {
+                let i = i as f64;
+                DVec3::new(
+                    121_907.39 + (i * 7.0 % 1201.0) / 100.0,
+                    487_427.91 + (i * 13.0 % 1277.0) / 100.0,
+                    1.86 + (i * 3.0 % 1451.0) / 100.0,
+                )
+            })
+            .collect()
+    }
+
+    fn write(path: &Path, points: &[DVec3], version: (u8, u8)) {
+        let mut builder = Builder::from(version);
+        builder.point_format = las::point::Format::new(if version.1 >= 4 { 7 } else { 3 }).unwrap();
+        let t = |offset| Transform {
+            scale: 0.01,
+            offset,
+        };
+        builder.transforms = Vector {
+            x: t(121_907.0),
+            y: t(487_427.0),
+            z: t(0.0),
+        };
+        let header = builder.into_header().unwrap();
+        let mut writer = Writer::from_path(path, header).unwrap();
+        for p in points {
+            writer
+                .write_point(Point {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                    gps_time: Some(1.0),
+                    color: Some(las::Color::new(1, 2, 3)),
+                    ..Default::default()
+                })
+                .unwrap();
+        }
+        writer.close().unwrap();
+    }
+
+    /// What the `las` crate's own point iterator gives: the reference.
+    fn reference(path: &Path) -> Vec<DVec3> {
+        let mut reader = las::Reader::from_path(path).unwrap();
+        let data = reader.read_all().unwrap();
+        data.points()
+            .map(|p| {
+                let p = p.unwrap();
+                DVec3::new(p.x, p.y, p.z)
+            })
+            .collect()
+    }
+
+    fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(name);
+        (dir, path)
+    }
+
+    #[test]
+    fn las_and_laz_written_by_the_las_crate_round_trip() {
+        // More than one batch, and a partial last one.
+        let points = sample(2 * BATCH as usize + 123);
+        for (name, version, format) in [
+            ("a.las", (1, 2), Format::Las),
+            ("b.LAZ", (1, 2), Format::Laz),
+            ("c.las", (1, 4), Format::Las),
+            ("d.laz", (1, 4), Format::Laz),
+        ] {
+            let (_dir, path) = temp(name);
+            write(&path, &points, version);
+            let cloud = read_points(&path).unwrap();
+            assert_eq!(cloud.format, format, "{name}");
+            assert_eq!(cloud.points.len(), points.len(), "{name}");
+            assert_eq!(cloud.points, reference(&path), "{name}");
+            for (got, want) in cloud.points.iter().zip(&points) {
+                // x*scale+offset of the rounded integer: within half a scale step of the input.
+                assert!(
+                    (*got - *want).abs().max_element() <= 0.005 + 1e-9,
+                    "{name}: {got} {want}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_truncated_las_file_is_an_error() {
+        let (_dir, path) = temp("t.las");
+        write(&path, &sample(100), (1, 2));
+        let bytes = std::fs::read(&path).unwrap();
+        // Point format 3 records are 34 bytes: cut two and a half.
+        std::fs::write(&path, &bytes[..bytes.len() - 85]).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ReadError::LasCountMismatch {
+                    declared: 100,
+                    found: 97,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("declares 100 points"), "{err}");
+    }
+
+    #[test]
+    fn a_header_count_below_the_records_is_an_error() {
+        let (_dir, path) = temp("u.las");
+        write(&path, &sample(100), (1, 2));
+        let mut bytes = std::fs::read(&path).unwrap();
+        // Legacy point count at byte 107.
+        bytes[107..111].copy_from_slice(&90u32.to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ReadError::LasCountMismatch {
+                    declared: 90,
+                    found: 100,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn absurd_header_numbers_are_errors_not_panics() {
+        let (_dir, path) = temp("v.las");
+        write(&path, &sample(10), (1, 4));
+        let good = std::fs::read(&path).unwrap();
+
+        // LAS 1.4: large-file point count (byte 247) of 2^62.
+        let mut bytes = good.clone();
+        bytes[107..111].copy_from_slice(&0u32.to_le_bytes());
+        bytes[247..255].copy_from_slice(&(1u64 << 62).to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(matches!(err, ReadError::LasHeader { .. }), "{err:?}");
+
+        // An extended VLR said to start past the end of the file.
+        let mut bytes = good.clone();
+        bytes[235..243].copy_from_slice(&(good.len() as u64 + 10).to_le_bytes());
+        bytes[243..247].copy_from_slice(&1u32.to_le_bytes());
+        std::fs::write(&path, &bytes).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(matches!(err, ReadError::LasHeader { .. }), "{err:?}");
+
+        // Not a LAS file at all.
+        std::fs::write(&path, b"LASF but not really").unwrap();
+        assert!(matches!(read_points(&path), Err(ReadError::Las { .. })));
+        std::fs::write(&path, b"").unwrap();
+        assert!(matches!(read_points(&path), Err(ReadError::Las { .. })));
+    }
+
+    #[test]
+    fn a_truncated_laz_file_is_an_error() {
+        let (_dir, path) = temp("t.laz");
+        write(&path, &sample(5000), (1, 2));
+        let bytes = std::fs::read(&path).unwrap();
+        for keep in [bytes.len() - 8, bytes.len() / 2, 400, 240] {
+            std::fs::write(&path, &bytes[..keep]).unwrap();
+            let err = read_points(&path).unwrap_err();
+            assert!(
+                matches!(
+                    err,
+                    ReadError::Las { .. }
+                        | ReadError::LasCountMismatch { .. }
+                        | ReadError::LasHeader { .. }
+                ),
+                "keep {keep}: {err:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_empty_las_file_holds_no_points() {
+        let (_dir, path) = temp("e.las");
+        write(&path, &[], (1, 2));
+        assert!(matches!(
+            read_points(&path),
+            Err(ReadError::NoPoints { .. })
+        ));
+    }
+}

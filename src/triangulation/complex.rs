@@ -1,0 +1,225 @@
+//! The combinatorial index over a triangulation that the later stages share: one id per facet, one
+//! id per edge, and the star (incident cells) of every vertex.
+//!
+//! Built once per triangulation in O(cells) time and memory, with u32 ids and flat arrays, so the
+//! classification, the boundary, the manifold test and the alpha sweep never hash a face or an edge.
+
+use super::{Triangulation, NO_CELL};
+
+/// CGAL's `vertex_triple_index`: the vertices of facet `i` of a cell, ordered so that the facet
+/// faces into the cell (its normal by the right-hand rule points to vertex `i`).
+const FACET_INWARD: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
+
+/// The six edges of a cell as pairs of local vertex indices.
+pub const CELL_EDGES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]];
+
+/// The vertices of facet `i` of `cell`, oriented to face away from the cell: seen from outside the
+/// cell they run counter-clockwise.
+#[inline]
+pub fn outward_facet(cell: &[u32; 4], i: usize) -> [u32; 3] {
+    let t = FACET_INWARD[i];
+    [cell[t[0]], cell[t[2]], cell[t[1]]]
+}
+
+/// Facet, edge and vertex-star ids over a [`Triangulation`].
+#[derive(Debug, Clone, Default)]
+pub struct Complex {
+    /// `cell_facets[c][i]`: the id of facet `i` of cell `c` (shared with the neighbour across it).
+    pub cell_facets: Vec<[u32; 4]>,
+    /// For every facet id, the cell it is stored with (the lower cell id of its two cells).
+    pub facet_cell: Vec<u32>,
+    /// For every facet id, its index in `facet_cell`'s cell.
+    pub facet_index: Vec<u8>,
+    /// CSR offsets into `star_cells`, one per vertex plus one.
+    pub star_offsets: Vec<u32>,
+    /// The cells incident to each vertex, ascending.
+    pub star_cells: Vec<u32>,
+    /// CSR offsets into `edge_targets`, one per vertex plus one: the edge id of `(u, v)`, `u < v`, is
+    /// `edge_offsets[u]` plus the position of `v` in `u`'s slice.
+    pub edge_offsets: Vec<u32>,
+    /// For every vertex `u`, its neighbours `v > u`, ascending.
+    pub edge_targets: Vec<u32>,
+}
+
+impl Complex {
+    /// Index `t`'s facets, edges and vertex stars.
+    pub fn new(t: &Triangulation) -> Complex {
+        let nc = t.cells.len();
+        let nv = t.num_vertices();
+
+        let mut cell_facets = vec![[0u32; 4]; nc];
+        let mut facet_cell = Vec::with_capacity(2 * nc + 16);
+        let mut facet_index = Vec::with_capacity(2 * nc + 16);
+        for c in 0..nc {
+            for i in 0..4 {
+                let n = t.neighbors[c][i];
+                if n == NO_CELL || (c as u32) < n {
+                    cell_facets[c][i] = facet_cell.len() as u32;
+                    facet_cell.push(c as u32);
+                    facet_index.push(i as u8);
+                } else {
+                    let j = mirror_index(t, c as u32, n);
+                    cell_facets[c][i] = cell_facets[n as usize][j];
+                }
+            }
+        }
+
+        let mut star_offsets = vec![0u32; nv + 1];
+        for cell in &t.cells {
+            for &v in cell {
+                star_offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            star_offsets[v + 1] += star_offsets[v];
+        }
+        let mut fill = star_offsets.clone();
+        let mut star_cells = vec![0u32; 4 * nc];
+        for (c, cell) in t.cells.iter().enumerate() {
+            for &v in cell {
+                let slot = &mut fill[v as usize];
+                star_cells[*slot as usize] = c as u32;
+                *slot += 1;
+            }
+        }
+
+        let mut edge_offsets = Vec::with_capacity(nv + 1);
+        let mut edge_targets = Vec::with_capacity(7 * nv);
+        let mut scratch = Vec::new();
+        edge_offsets.push(0u32);
+        for u in 0..nv {
+            scratch.clear();
+            let star = &star_cells[star_offsets[u] as usize..star_offsets[u + 1] as usize];
+            for &c in star {
+                for &w in &t.cells[c as usize] {
+                    if w as usize > u {
+                        scratch.push(w);
+                    }
+                }
+            }
+            scratch.sort_unstable();
+            scratch.dedup();
+            edge_targets.extend_from_slice(&scratch);
+            edge_offsets.push(edge_targets.len() as u32);
+        }
+
+        Complex {
+            cell_facets,
+            facet_cell,
+            facet_index,
+            star_offsets,
+            star_cells,
+            edge_offsets,
+            edge_targets,
+        }
+    }
+
+    /// Number of facets (each shared facet counted once).
+    pub fn num_facets(&self) -> usize {
+        self.facet_cell.len()
+    }
+
+    /// Number of edges.
+    pub fn num_edges(&self) -> usize {
+        self.edge_targets.len()
+    }
+
+    /// The cells incident to vertex `v`.
+    #[inline]
+    pub fn star(&self, v: u32) -> &[u32] {
+        let v = v as usize;
+        &self.star_cells[self.star_offsets[v] as usize..self.star_offsets[v + 1] as usize]
+    }
+
+    /// The id of the edge between vertices `a` and `b`, if the triangulation has it.
+    #[inline]
+    pub fn edge_id(&self, a: u32, b: u32) -> Option<u32> {
+        let (u, v) = if a < b { (a, b) } else { (b, a) };
+        let lo = self.edge_offsets[u as usize] as usize;
+        let hi = self.edge_offsets[u as usize + 1] as usize;
+        self.edge_targets[lo..hi]
+            .binary_search(&v)
+            .ok()
+            .map(|k| (lo + k) as u32)
+    }
+
+    /// The two endpoints of every edge id, smaller first (built on demand; O(edges)).
+    pub fn edge_endpoints(&self) -> Vec<[u32; 2]> {
+        let mut out = Vec::with_capacity(self.num_edges());
+        for u in 0..self.edge_offsets.len().saturating_sub(1) {
+            let (lo, hi) = (self.edge_offsets[u], self.edge_offsets[u + 1]);
+            for k in lo..hi {
+                out.push([u as u32, self.edge_targets[k as usize]]);
+            }
+        }
+        out
+    }
+}
+
+/// The index `j` with `neighbors[n][j] == c`.
+fn mirror_index(t: &Triangulation, c: u32, n: u32) -> usize {
+    let nb = &t.neighbors[n as usize];
+    // A valid triangulation always has the back link; fall back to 0 rather than panic, the
+    // invariant checker reports a broken adjacency.
+    nb.iter().position(|&x| x == c).unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two positively oriented tetrahedra glued on facet (1, 2, 3).
+    fn two_tets() -> Triangulation {
+        // vertices: 0 = (0,0,0) apex below, 1,2,3 a triangle, 4 apex above.
+        Triangulation {
+            vertex_of_point: vec![0, 1, 2, 3, 4],
+            point_of_vertex: vec![0, 1, 2, 3, 4],
+            cells: vec![[0, 1, 2, 3], [4, 1, 3, 2]],
+            neighbors: vec![
+                [1, NO_CELL, NO_CELL, NO_CELL],
+                [0, NO_CELL, NO_CELL, NO_CELL],
+            ],
+            sq_circumradius: vec![1.0, 1.0],
+        }
+    }
+
+    #[test]
+    fn shared_facet_gets_one_id() {
+        let t = two_tets();
+        let k = Complex::new(&t);
+        assert_eq!(k.num_facets(), 7);
+        assert_eq!(k.cell_facets[0][0], k.cell_facets[1][0]);
+        // 5 vertices: edges 0-1,0-2,0-3,1-2,1-3,2-3,1-4,2-4,3-4
+        assert_eq!(k.num_edges(), 9);
+        assert!(k.edge_id(0, 4).is_none());
+        assert_eq!(k.edge_id(3, 1), k.edge_id(1, 3));
+        assert_eq!(k.star(1), &[0, 1]);
+        assert_eq!(k.star(4), &[1]);
+        let ends = k.edge_endpoints();
+        for (e, [a, b]) in ends.iter().enumerate() {
+            assert_eq!(k.edge_id(*a, *b), Some(e as u32));
+        }
+    }
+
+    #[test]
+    fn outward_facets_point_away_from_the_cell() {
+        use glam::DVec3;
+        // CGAL-positive: det[p1-p0, p2-p0, p3-p0] > 0.
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.0, 0.0, 1.0),
+        ];
+        assert!((p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]) > 0.0);
+        let cell = [0u32, 1, 2, 3];
+        let centroid = (p[0] + p[1] + p[2] + p[3]) / 4.0;
+        for i in 0..4 {
+            let [a, b, c] = outward_facet(&cell, i);
+            assert!(!(a as usize == i || b as usize == i || c as usize == i));
+            let (a, b, c) = (p[a as usize], p[b as usize], p[c as usize]);
+            let normal = (b - a).cross(c - a);
+            assert!(normal.dot(a - centroid) > 0.0, "facet {i} faces inward");
+        }
+    }
+}

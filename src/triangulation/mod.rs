@@ -1,0 +1,235 @@
+//! Delaunay triangulation of the (recentred) points, behind the [`Triangulator`] trait.
+//!
+//! Vocabulary follows CGAL's `Triangulation_3`: a cell has four vertices `0..4`; its facet `i` is the
+//! one opposite vertex `i`, shared with `neighbors[c][i]`; a hull facet has [`NO_CELL`] there (CGAL's
+//! infinite cell). Every finite cell is positively oriented in CGAL's sense
+//! (`CGAL::orientation(p0, p1, p2, p3) == POSITIVE`, see [`predicates`]).
+//!
+//! Squared circumradii are the backend kernel's double constructions, so they depend slightly on the
+//! order of a cell's vertices, and for a nearly flat cell they can be `+inf` (never NaN): four points
+//! of a decimal grid that lie on one plane are only non-coplanar after rounding to binary, and the
+//! determinant in the radius rounds to zero (two such cells in `voxr_treecloud2013_sapling.xyz`).
+//! Such a cell is interior at no finite alpha. Compare triangulations through [`canonical_tets`],
+//! never through radii.
+
+use std::fmt;
+use std::str::FromStr;
+
+use glam::DVec3;
+
+mod cgal;
+mod check;
+pub mod predicates;
+mod tets;
+
+pub use cgal::CgalTriangulator;
+#[cfg(feature = "cgal")]
+pub use cgal::{alpha_shape_optimal_sq_alpha, alpha_shape_regular_facets};
+pub use check::check_invariants;
+pub use tets::{canonical_tets, write_tets};
+
+pub mod complex;
+pub use complex::Complex;
+
+/// The neighbour id of a hull facet: the far side is CGAL's infinite cell.
+pub const NO_CELL: u32 = u32::MAX;
+
+/// A 3D Delaunay triangulation exported as flat arrays (structure of arrays, u32 ids).
+#[derive(Debug, Clone, Default)]
+pub struct Triangulation {
+    /// For every input point, its vertex id (duplicate points share one vertex).
+    pub vertex_of_point: Vec<u32>,
+    /// For every vertex, the input index of its first occurrence in the input.
+    pub point_of_vertex: Vec<u32>,
+    /// The finite cells, four vertex ids each, positively oriented.
+    pub cells: Vec<[u32; 4]>,
+    /// `neighbors[c][i]` is the cell across the facet opposite vertex `i` of cell `c`, or [`NO_CELL`].
+    pub neighbors: Vec<[u32; 4]>,
+    /// Squared circumradius of every finite cell, as computed by the backend's kernel.
+    pub sq_circumradius: Vec<f64>,
+}
+
+impl Triangulation {
+    pub fn num_vertices(&self) -> usize {
+        self.point_of_vertex.len()
+    }
+    pub fn num_cells(&self) -> usize {
+        self.cells.len()
+    }
+    /// Position of vertex `v` among `points` (the input points, indexed by input index).
+    #[inline]
+    pub fn position(&self, points: &[DVec3], v: u32) -> DVec3 {
+        points[self.point_of_vertex[v as usize] as usize]
+    }
+}
+
+/// A 3D Delaunay triangulation backend.
+pub trait Triangulator {
+    /// The backend's name as the command line spells it (`"cgal"`, `"rust"`).
+    fn name(&self) -> &'static str;
+    /// The Delaunay triangulation of `points` (indexed by input index; duplicates allowed).
+    ///
+    /// Input that spans fewer than three dimensions is an error, never an empty triangulation.
+    fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError>;
+}
+
+/// Why a triangulation could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum TriangulationError {
+    /// The backend is not part of this build (or not written yet).
+    #[error("the {backend} triangulation backend is unavailable: {reason}")]
+    BackendUnavailable {
+        backend: &'static str,
+        reason: String,
+    },
+    /// Fewer than 4 distinct points: no tetrahedron exists.
+    #[error("a 3D triangulation needs at least 4 distinct points, the input has {distinct}")]
+    TooFewPoints { distinct: usize },
+    /// At least 4 distinct points, all on one plane (`dimension` 2) or one line (`dimension` 1).
+    #[error("{}", degenerate_message(*.dimension, *.distinct))]
+    Degenerate { dimension: u8, distinct: usize },
+    /// The backend itself failed (for CGAL: the `what()` of a C++ exception).
+    #[error("the {backend} triangulation failed: {message}")]
+    Backend {
+        backend: &'static str,
+        message: String,
+    },
+}
+
+fn degenerate_message(dimension: u8, distinct: usize) -> String {
+    let what = match dimension {
+        0 => "the same point",
+        1 => "collinear",
+        2 => "coplanar",
+        _ => "degenerate",
+    };
+    format!("all {distinct} distinct points are {what}: the input has no 3D triangulation")
+}
+
+impl TriangulationError {
+    /// The error for a backend that produced a triangulation of `dimension` < 3 over `distinct`
+    /// distinct points.
+    pub fn lower_dimensional(dimension: i32, distinct: usize) -> Self {
+        if distinct < 4 {
+            Self::TooFewPoints { distinct }
+        } else {
+            Self::Degenerate {
+                dimension: dimension.clamp(0, 2) as u8,
+                distinct,
+            }
+        }
+    }
+}
+
+/// The triangulation backends, as chosen on the command line (`--backend cgal|rust`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Backend {
+    /// CGAL's `Delaunay_triangulation_3` through the C++ bridge (feature `cgal`).
+    #[default]
+    Cgal,
+    /// The pure-Rust backend.
+    Rust,
+}
+
+impl Backend {
+    pub const ALL: [Backend; 2] = [Backend::Cgal, Backend::Rust];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Backend::Cgal => "cgal",
+            Backend::Rust => "rust",
+        }
+    }
+
+    pub fn triangulator(self) -> Box<dyn Triangulator> {
+        match self {
+            Backend::Cgal => Box::new(CgalTriangulator),
+            Backend::Rust => Box::new(RustTriangulator),
+        }
+    }
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// A backend name that is neither `cgal` nor `rust`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown triangulation backend `{0}`, expected `cgal` or `rust`")]
+pub struct UnknownBackend(pub String);
+
+impl FromStr for Backend {
+    type Err = UnknownBackend;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Backend::ALL
+            .into_iter()
+            .find(|b| b.as_str() == s)
+            .ok_or_else(|| UnknownBackend(s.to_owned()))
+    }
+}
+
+/// The pure-Rust backend: a placeholder until issue 3 lands.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RustTriangulator;
+
+impl Triangulator for RustTriangulator {
+    fn name(&self) -> &'static str {
+        "rust"
+    }
+
+    fn triangulate(&self, _points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
+        Err(TriangulationError::BackendUnavailable {
+            backend: "rust",
+            reason: "the pure-Rust backend is not implemented yet (issue 3); use --backend cgal"
+                .to_owned(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn backend_names_round_trip() {
+        for b in Backend::ALL {
+            assert_eq!(b.to_string().parse::<Backend>(), Ok(b));
+            assert_eq!(b.triangulator().name(), b.as_str());
+        }
+        let err = "qhull".parse::<Backend>().unwrap_err();
+        assert!(err.to_string().contains("`qhull`"), "{err}");
+    }
+
+    #[test]
+    fn rust_backend_is_unavailable_for_now() {
+        let err = Backend::Rust.triangulator().triangulate(&[]).unwrap_err();
+        assert!(matches!(
+            err,
+            TriangulationError::BackendUnavailable {
+                backend: "rust",
+                ..
+            }
+        ));
+        assert!(err.to_string().contains("issue 3"), "{err}");
+    }
+
+    #[test]
+    fn lower_dimensional_errors() {
+        assert!(matches!(
+            TriangulationError::lower_dimensional(2, 3),
+            TriangulationError::TooFewPoints { distinct: 3 }
+        ));
+        let err = TriangulationError::lower_dimensional(2, 10);
+        assert_eq!(
+            err.to_string(),
+            "all 10 distinct points are coplanar: the input has no 3D triangulation"
+        );
+        let err = TriangulationError::lower_dimensional(1, 5);
+        assert!(err
+            .to_string()
+            .contains("all 5 distinct points are collinear"));
+    }
+}

@@ -1,0 +1,145 @@
+//! Exact geometric predicates (Shewchuk's adaptive arithmetic, from the `robust` crate), with every
+//! sign convention fixed here, in CGAL's sense.
+//!
+//! `robust::orient3d(a, b, c, d)` is positive when `d` lies *below* the plane of `a, b, c` seen
+//! counter-clockwise, while `CGAL::orientation(p, q, r, s)` is positive when `det(q-p, r-p, s-p) > 0`:
+//! the signs are opposite for the same four points. Code outside this file uses only
+//! [`orientation`] and [`side_of_sphere`], never the raw determinants.
+
+use glam::DVec3;
+use robust::Coord3D;
+
+/// The orientation of four points, as `CGAL::orientation` reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Orientation {
+    /// `det(p1 - p0, p2 - p0, p3 - p0) > 0`: the orientation of CGAL's finite cells.
+    Positive,
+    Negative,
+    /// The four points are coplanar.
+    Zero,
+}
+
+/// Where a point lies relative to the circumsphere of a tetrahedron.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SphereSide {
+    Inside,
+    On,
+    Outside,
+}
+
+#[inline]
+fn coord(p: DVec3) -> Coord3D<f64> {
+    Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
+}
+
+/// Exact orientation of `p0, p1, p2, p3` in CGAL's convention: [`Orientation::Positive`] when
+/// `det(p1 - p0, p2 - p0, p3 - p0) > 0`, e.g. for `(0,0,0), (1,0,0), (0,1,0), (0,0,1)`.
+#[inline]
+pub fn orientation(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Orientation {
+    // Shewchuk's orient3d is det(p0 - p3, p1 - p3, p2 - p3) = -det(p1 - p0, p2 - p0, p3 - p0).
+    let det = robust::orient3d(coord(p0), coord(p1), coord(p2), coord(p3));
+    if det < 0.0 {
+        Orientation::Positive
+    } else if det > 0.0 {
+        Orientation::Negative
+    } else {
+        Orientation::Zero
+    }
+}
+
+/// Exact position of `q` relative to the circumsphere of the tetrahedron `p0, p1, p2, p3`, which
+/// may have either orientation but must not be flat (then the answer is [`SphereSide::On`]).
+#[inline]
+pub fn side_of_sphere(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, q: DVec3) -> SphereSide {
+    // Shewchuk's insphere is positive for `q` inside when orient3d(p0, p1, p2, p3) > 0, and its
+    // sign flips with the orientation.
+    let orient = robust::orient3d(coord(p0), coord(p1), coord(p2), coord(p3));
+    let det = robust::insphere(coord(p0), coord(p1), coord(p2), coord(p3), coord(q));
+    if orient == 0.0 || det == 0.0 {
+        SphereSide::On
+    } else if (det > 0.0) == (orient > 0.0) {
+        SphereSide::Inside
+    } else {
+        SphereSide::Outside
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const O: DVec3 = DVec3::ZERO;
+    const X: DVec3 = DVec3::X;
+    const Y: DVec3 = DVec3::Y;
+    const Z: DVec3 = DVec3::Z;
+
+    #[test]
+    fn orientation_follows_cgal_on_the_unit_tetrahedron() {
+        assert_eq!(orientation(O, X, Y, Z), Orientation::Positive);
+        assert_eq!(orientation(O, Y, X, Z), Orientation::Negative);
+        assert_eq!(orientation(O, X, Y, X + Y), Orientation::Zero);
+    }
+
+    #[test]
+    fn orientation_is_exact_near_degeneracy() {
+        // Four points on the plane z = x with awkward coordinates: exactly coplanar, although a
+        // float determinant of them is not exactly zero.
+        let on_plane = |x: f64, y: f64| DVec3::new(x, y, x);
+        let [a, b, c] = [
+            on_plane(0.1, 0.7),
+            on_plane(12.3, -4.1),
+            on_plane(-7.7, 3.3),
+        ];
+        let d = on_plane(1e3 + 0.3, 2.2);
+        assert_eq!(orientation(a, b, c, d), Orientation::Zero);
+        // One ulp off the plane on either side.
+        let up = DVec3::new(d.x, d.y, f64::from_bits(d.z.to_bits() + 1));
+        let down = DVec3::new(d.x, d.y, f64::from_bits(d.z.to_bits() - 1));
+        let (o_up, o_down) = (orientation(a, b, c, up), orientation(a, b, c, down));
+        assert_ne!(o_up, Orientation::Zero);
+        assert_ne!(o_down, Orientation::Zero);
+        assert_ne!(o_up, o_down);
+    }
+
+    #[test]
+    fn side_of_sphere_either_orientation() {
+        let centre = DVec3::splat(0.25);
+        let outside = DVec3::splat(2.0);
+        let on = X + Y; // (1,1,0) is on the circumsphere of O, X, Y, Z (centre (0.5,0.5,0.5))
+        for (a, b) in [(X, Y), (Y, X)] {
+            assert_eq!(side_of_sphere(O, a, b, Z, centre), SphereSide::Inside);
+            assert_eq!(side_of_sphere(O, a, b, Z, outside), SphereSide::Outside);
+            assert_eq!(side_of_sphere(O, a, b, Z, on), SphereSide::On);
+        }
+    }
+
+    /// CGAL's finite cells are positive in CGAL's sense: check our convention against its output.
+    #[cfg(feature = "cgal")]
+    #[test]
+    fn orientation_agrees_with_cgal_cells() {
+        use crate::triangulation::{CgalTriangulator, Triangulator};
+
+        let mut state = 0x5EED_u64;
+        let mut next = || {
+            // A small LCG is enough for a test cloud here.
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let points: Vec<DVec3> = (0..300)
+            .map(|_| DVec3::new(next(), next(), next()))
+            .collect();
+        let t = CgalTriangulator.triangulate(&points).unwrap();
+        assert!(t.num_cells() > 0);
+        for cell in &t.cells {
+            let [a, b, c, d] = cell.map(|v| t.position(&points, v));
+            assert_eq!(orientation(a, b, c, d), Orientation::Positive);
+            assert_eq!(orientation(b, a, c, d), Orientation::Negative);
+        }
+    }
+}

@@ -1,0 +1,273 @@
+//! The binary as a user runs it: outputs, report, stdout/stderr discipline, exit codes.
+#![cfg(feature = "cgal")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_crownshape"))
+}
+
+fn sample() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/sample_tree.xyz")
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn reconstruct_writes_mesh_report_and_boundary_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("crown.ply");
+    let report = dir.path().join("crown.json");
+    let boundary = dir.path().join("boundary.xyz");
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "-o",
+        s(&mesh),
+        "--report",
+        s(&report),
+        "--boundary-points",
+        s(&boundary),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(o.stdout.is_empty(), "stdout carries data only");
+    let err = stderr(&o);
+    assert!(err.contains("points on boundary"), "{err}");
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in [
+        "input",
+        "points",
+        "unique_points",
+        "backend",
+        "alpha",
+        "interval",
+        "search",
+        "faces",
+        "boundary_points",
+        "components",
+        "genus",
+        "volume",
+        "area",
+        "timings",
+    ] {
+        assert!(json.get(key).is_some(), "report lacks {key}");
+    }
+    assert_eq!(json["points"], 19999);
+    assert_eq!(json["backend"], "cgal");
+    assert_eq!(json["search"]["method"], "exact");
+    assert_eq!(json["valid"], true);
+    let a = json["interval"]["a"].as_f64().unwrap();
+    let b = json["interval"]["b"].as_f64().unwrap();
+    let alpha = json["alpha"].as_f64().unwrap();
+    assert!(a <= alpha && alpha <= b);
+    let step = &json["search"]["steps"][0];
+    for key in [
+        "alpha",
+        "valid",
+        "open_edges",
+        "nonmanifold_edges",
+        "nonmanifold_vertices",
+        "uncovered_points",
+    ] {
+        assert!(step.get(key).is_some(), "step lacks {key}");
+    }
+    for key in [
+        "read_s",
+        "triangulate_s",
+        "classify_s",
+        "search_s",
+        "write_s",
+        "total_s",
+    ] {
+        assert!(json["timings"][key].as_f64().unwrap() >= 0.0);
+    }
+
+    // The binary PLY: header counts agree with the report.
+    let bytes = std::fs::read(&mesh).unwrap();
+    let header_end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap();
+    let header = String::from_utf8_lossy(&bytes[..header_end]);
+    assert!(header.contains("format binary_little_endian 1.0"));
+    let faces = json["faces"].as_u64().unwrap();
+    let bp = json["boundary_points"].as_u64().unwrap();
+    assert!(
+        header.contains(&format!("element face {faces}")),
+        "{header}"
+    );
+    assert!(header.contains(&format!("element vertex {bp}")), "{header}");
+    let lines = std::fs::read_to_string(&boundary).unwrap();
+    assert_eq!(lines.lines().filter(|l| !l.is_empty()).count() as u64, bp);
+
+    // Passing the reported alpha back reproduces the same crown.
+    let again = dir.path().join("again.off");
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "-o",
+        s(&again),
+        "--alpha",
+        &alpha.to_string(),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(o.stderr.is_empty(), "-q is quiet: {}", stderr(&o));
+    let off = std::fs::read_to_string(&again).unwrap();
+    let counts: Vec<u64> = off
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(counts[..2], [bp, faces]);
+}
+
+#[test]
+fn bisect_alpha_is_never_below_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut alphas = Vec::new();
+    for method in ["exact", "bisect"] {
+        let report = dir.path().join(format!("{method}.json"));
+        let o = run(&[
+            "reconstruct",
+            s(&sample()),
+            "-o",
+            s(&dir.path().join(format!("{method}.obj"))),
+            "--search",
+            method,
+            "--report",
+            s(&report),
+            "-q",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        assert_eq!(json["search"]["method"], method);
+        alphas.push(json["alpha"].as_f64().unwrap());
+    }
+    assert!(alphas[0] <= alphas[1], "{alphas:?}");
+}
+
+#[test]
+fn interval_and_triangulate_print_data_on_stdout() {
+    let o = run(&["interval", s(&sample()), "-q"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    let keys: Vec<&str> = out
+        .lines()
+        .map(|l| l.split_whitespace().next().unwrap())
+        .collect();
+    assert_eq!(keys, ["r_min", "r_max", "A", "B"]);
+    let vals: Vec<f64> = out
+        .lines()
+        .map(|l| l.split_whitespace().nth(1).unwrap().parse().unwrap())
+        .collect();
+    assert!((vals[2] - 0.9 * vals[0]).abs() <= 1e-12 * vals[2].abs());
+    assert!((vals[3] - 1.1 * vals[1]).abs() <= 1e-12 * vals[3].abs());
+
+    let dir = tempfile::tempdir().unwrap();
+    let tets = dir.path().join("tets.txt");
+    let o = run(&["triangulate", s(&sample()), "--tets", s(&tets), "-q"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    let cells: usize = out
+        .lines()
+        .find_map(|l| l.strip_prefix("cells "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let text = std::fs::read_to_string(&tets).unwrap();
+    let rows: Vec<Vec<u32>> = text
+        .lines()
+        .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), cells);
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == 4 && r.windows(2).all(|w| w[0] < w[1])));
+    assert!(
+        rows.windows(2).all(|w| w[0] < w[1]),
+        "lines sorted, no repeats"
+    );
+    assert!(rows.iter().flatten().all(|&i| i < 19999));
+}
+
+#[test]
+fn bad_input_exits_2_and_names_the_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.ply");
+
+    let missing = dir.path().join("nope.xyz");
+    let o = run(&["reconstruct", s(&missing), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope.xyz"), "{}", stderr(&o));
+
+    let bad = dir.path().join("bad.xyz");
+    std::fs::write(&bad, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 x\n").unwrap();
+    let o = run(&["reconstruct", s(&bad), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("bad.xyz") && e.contains('5'), "{e}");
+
+    let flat = dir.path().join("flat.xyz");
+    std::fs::write(&flat, "0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 3 0\n").unwrap();
+    let o = run(&["reconstruct", s(&flat), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("coplanar"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing written on failure");
+
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "-o",
+        s(&dir.path().join("x.stl")),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+
+    let o = run(&["reconstruct", s(&sample()), "--alpha", "-1", "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+
+    let o = run(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn refuses_to_overwrite_the_input_and_keeps_old_outputs_on_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("cloud.xyz");
+    std::fs::copy(sample(), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let o = run(&["reconstruct", s(&input), "-o", s(&input)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+
+    // A good mesh stays untouched when a later run fails on bad input.
+    let mesh = dir.path().join("crown.obj");
+    std::fs::write(&mesh, "good").unwrap();
+    let bad = dir.path().join("bad.txt");
+    std::fs::write(&bad, "x y z\n1 2 3\n4 5 nan\n").unwrap();
+    let o = run(&["reconstruct", s(&bad), "-o", s(&mesh)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&mesh).unwrap(), "good");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}

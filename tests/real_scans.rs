@@ -1,0 +1,141 @@
+//! The default reconstruction on every shared real scan: a closed, outward-oriented, edge- and
+//! vertex-manifold mesh, free of self-intersections, enclosing every input point, whose faces are
+//! exactly CGAL `Alpha_shape_3`'s REGULAR facets at the reported alpha; and the exact search's
+//! alpha is never larger than the paper's bisection's.
+#![cfg(feature = "cgal")]
+
+mod common;
+
+use std::time::Instant;
+
+use common::data::{scan, NAMED_SCANS, OTHER_SCANS};
+use common::mesh_check::check_mesh;
+use common::self_intersection::find_self_intersections;
+use crownshape::alpha_search::Criterion;
+use crownshape::pipeline::{prepare, Search};
+use crownshape::points::read_points;
+use crownshape::triangulation::alpha_shape_regular_facets;
+use crownshape::triangulation::Backend;
+
+fn verify_scan(name: &str) {
+    let Some(path) = scan(name) else { return };
+    let clock = Instant::now();
+    let cloud = read_points(&path).unwrap();
+    let prepared = prepare(&cloud.points, Backend::Cgal).unwrap();
+    let crown = prepared
+        .crown(Search::Exact, Criterion::default(), &mut |_| {})
+        .unwrap();
+    let found = &crown.found;
+    let seconds = clock.elapsed().as_secs_f64();
+
+    // The library's own report.
+    assert!(found.valid, "{name}: {:?}", found.report);
+    assert!(found.report.is_valid_crown(), "{name}: {:?}", found.report);
+    assert_eq!(found.report.uncovered_points, 0, "{name}");
+    assert!(found.report.genus.is_some(), "{name}");
+    assert_eq!(found.report.faces, crown.faces.len(), "{name}");
+
+    // Independently, on the mesh as written: vertices in input coordinates.
+    let vertices: Vec<_> = crown
+        .vertex_points
+        .iter()
+        .map(|&i| prepared.original(i))
+        .collect();
+    for (&i, v) in crown.vertex_points.iter().zip(&vertices) {
+        assert_eq!(*v, cloud.points[i as usize], "{name}: point {i} moved");
+    }
+    let check = check_mesh(&vertices, &crown.faces);
+    assert!(check.is_closed_oriented_manifold(), "{name}: {check:?}");
+    let rel = (check.signed_volume - crown.volume).abs() / crown.volume;
+    assert!(
+        rel < 1e-6,
+        "{name}: enclosed volume {} vs cells {}",
+        check.signed_volume,
+        crown.volume
+    );
+    let hits = find_self_intersections(&vertices, &crown.faces, 5);
+    assert!(hits.is_empty(), "{name}: self-intersecting faces {hits:?}");
+
+    // Every input point is a vertex of an interior cell: inside the closed solid.
+    let t = &prepared.triangulation;
+    let mut covered = vec![false; t.num_vertices()];
+    for (cell, &inside) in t.cells.iter().zip(&found.interior) {
+        if inside {
+            for &v in cell {
+                covered[v as usize] = true;
+            }
+        }
+    }
+    for (p, &v) in t.vertex_of_point.iter().enumerate() {
+        assert!(covered[v as usize], "{name}: point {p} outside the crown");
+    }
+
+    // CGAL's own alpha shape at the same (squared) alpha has exactly these faces.
+    let sq_alpha = prepared.radii.squared_alpha_for(t, found.alpha);
+    let oracle = alpha_shape_regular_facets(&prepared.recentred.points, sq_alpha).unwrap();
+    let mut ours: Vec<[u32; 3]> = crown
+        .faces
+        .iter()
+        .map(|f| {
+            let mut g = f.map(|v| crown.vertex_points[v as usize]);
+            g.sort_unstable();
+            g
+        })
+        .collect();
+    ours.sort_unstable();
+    assert_eq!(ours.len(), oracle.len(), "{name}: face count vs CGAL");
+    assert!(
+        ours == oracle,
+        "{name}: faces differ from CGAL's REGULAR facets"
+    );
+
+    // The paper's bisection finds a valid alpha, never smaller than the exact one.
+    let bisected = prepared
+        .crown(Search::Bisect, Criterion::default(), &mut |_| {})
+        .unwrap();
+    assert!(bisected.found.valid, "{name}");
+    assert!(
+        found.alpha <= bisected.found.alpha,
+        "{name}: exact {} > bisect {}",
+        found.alpha,
+        bisected.found.alpha
+    );
+    eprintln!(
+        "{name}: {} points, alpha {:.6} (bisect {:.6}), {} boundary points, {} faces, volume {:.4}, genus {:?}, {:.2} s",
+        cloud.points.len(),
+        found.alpha,
+        bisected.found.alpha,
+        crown.vertex_points.len(),
+        crown.faces.len(),
+        crown.volume,
+        found.report.genus,
+        seconds
+    );
+}
+
+#[test]
+fn rtls_pc_tree_leafon() {
+    verify_scan(NAMED_SCANS[0]);
+}
+
+#[test]
+fn treegraph_wood38m_leafoff() {
+    verify_scan(NAMED_SCANS[1]);
+}
+
+#[test]
+fn adtree_lille_2() {
+    verify_scan(NAMED_SCANS[2]);
+}
+
+#[test]
+fn archi_tree1_leafoff() {
+    verify_scan(NAMED_SCANS[3]);
+}
+
+#[test]
+fn every_other_single_tree_scan() {
+    for name in OTHER_SCANS {
+        verify_scan(name);
+    }
+}
