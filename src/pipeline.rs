@@ -119,8 +119,8 @@ impl Prepared {
         }
     }
 
-    /// The input point `i` in the input's own coordinates (exact: the shift is exact).
+    /// The input point `i` in the input's own coordinates, bit for bit (the shift is exact).
     pub fn original(&self, i: u32) -> DVec3 {
-        self.recentred.points[i as usize] + self.recentred.shift
+        self.recentred.restore(self.recentred.points[i as usize])
     }
 }

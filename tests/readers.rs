@@ -51,25 +51,40 @@ fn read_scan(name: &str, count: usize, format: Format) -> Option<PointCloud> {
     Some(cloud)
 }
 
-/// `shift + recentred == original` bit for bit, and `recentred == original - shift` exactly
-/// (TwoSum's error term is zero).
+/// `restore(recentred) == original` bit for bit, `shift + recentred == original` exactly (bit for
+/// bit but for `-0.0`, which a zero shift turns into `0.0`), and `recentred == original - shift`
+/// exactly (TwoSum's error term is zero).
 fn assert_recentring_exact(name: &str, points: &[DVec3]) -> DVec3 {
     let r = recentre(points);
     assert_eq!(r.points.len(), points.len());
+    let mut negative_zeros = 0;
     for (i, (o, p)) in points.iter().zip(&r.points).enumerate() {
+        assert_eq!(
+            r.restore(*p).to_array().map(f64::to_bits),
+            o.to_array().map(f64::to_bits),
+            "{name}: point {i}"
+        );
         for axis in 0..3 {
             let (x, c, d) = (o[axis], r.shift[axis], p[axis]);
-            assert_eq!(
-                (c + d).to_bits(),
-                x.to_bits(),
-                "{name}: point {i} axis {axis}: {x} - {c} = {d}"
-            );
+            assert_eq!(c + d, x, "{name}: point {i} axis {axis}: {x} - {c} = {d}");
+            if x == 0.0 && x.is_sign_negative() {
+                negative_zeros += 1;
+            } else {
+                assert_eq!(
+                    (c + d).to_bits(),
+                    x.to_bits(),
+                    "{name}: point {i} axis {axis}"
+                );
+            }
             let bb = d - x;
             let err = (x - (d - bb)) + (-c - bb);
             assert_eq!(err, 0.0, "{name}: point {i} axis {axis}: inexact");
         }
     }
-    eprintln!("recentre {name}: shift {}", r.shift);
+    eprintln!(
+        "recentre {name}: shift {} ({negative_zeros} coordinates are -0.0)",
+        r.shift
+    );
     r.shift
 }
 

@@ -15,7 +15,7 @@ use crownshape::alpha_search::Criterion;
 use crownshape::pipeline::{prepare, Search};
 use crownshape::points::read_points;
 use crownshape::triangulation::alpha_shape_regular_facets;
-use crownshape::triangulation::Backend;
+use crownshape::triangulation::{canonical_tets, Backend};
 
 fn verify_scan(name: &str) {
     let Some(path) = scan(name) else { return };
@@ -42,7 +42,12 @@ fn verify_scan(name: &str) {
         .map(|&i| prepared.original(i))
         .collect();
     for (&i, v) in crown.vertex_points.iter().zip(&vertices) {
-        assert_eq!(*v, cloud.points[i as usize], "{name}: point {i} moved");
+        let bits = |p: glam::DVec3| p.to_array().map(f64::to_bits);
+        assert_eq!(
+            bits(*v),
+            bits(cloud.points[i as usize]),
+            "{name}: point {i} moved"
+        );
     }
     let check = check_mesh(&vertices, &crown.faces);
     assert!(check.is_closed_oriented_manifold(), "{name}: {check:?}");
@@ -137,5 +142,22 @@ fn archi_tree1_leafoff() {
 fn every_other_single_tree_scan() {
     for name in OTHER_SCANS {
         verify_scan(name);
+    }
+}
+
+#[test]
+fn exact_recentring_keeps_the_triangulation() {
+    let cgal = Backend::Cgal.triangulator();
+    for name in NAMED_SCANS.iter().chain(&OTHER_SCANS) {
+        let Some(path) = scan(name) else { return };
+        let cloud = read_points(&path).unwrap();
+        let shifted = crownshape::points::recentre(&cloud.points);
+        let raw = canonical_tets(&cgal.triangulate(&cloud.points).unwrap());
+        let moved = canonical_tets(&cgal.triangulate(&shifted.points).unwrap());
+        assert!(
+            raw == moved,
+            "{name}: shift {:?} changed the triangulation",
+            shifted.shift
+        );
     }
 }

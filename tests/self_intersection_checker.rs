@@ -628,6 +628,12 @@ fn grid_matches_brute_force() {
         }
     }
     // A few large faces, for the non-grid path.
+    let m = n - 1;
+    faces.extend([
+        [id(0, 0, 0), id(m, m, 0), id(0, m, m)],
+        [id(m, 0, 0), id(0, m, m), id(m, m, m)],
+        [id(0, 0, m), id(m, 0, 0), id(m, m, m)],
+    ]);
     for _ in 0..6 {
         let f = [0; 3].map(|_| rng.below(vertices.len() as u64) as u32);
         if !is_degenerate_face(&vertices, f) {

@@ -84,11 +84,14 @@ impl Interval {
     /// The interval over the cells' radii and the circumradii of all their faces.
     ///
     /// A face's circumcircle is a section of each incident cell's circumsphere, so `r(F) <= R(T)`:
-    /// `r_max` is always a cell radius, while `r_min` is a face radius.
+    /// `r_max` is always a cell radius, while `r_min` is a face radius. Non-finite radii (cells
+    /// flat to within rounding) are left out.
     pub fn new(t: &Triangulation, complex: &Complex, points: &[DVec3], radii: &Radii) -> Interval {
         let mut r_min = f64::INFINITY;
         let mut r_max: f64 = 0.0;
-        for &r in &radii.cell {
+        // A cell so flat that its circumradius overflows (the kernel returns +inf) is interior at
+        // no finite alpha; it would make B infinite, so the interval spans the finite radii.
+        for &r in radii.cell.iter().filter(|r| r.is_finite()) {
             r_min = r_min.min(r);
             r_max = r_max.max(r);
         }
@@ -100,8 +103,10 @@ impl Interval {
                 t.position(points, b),
                 t.position(points, d),
             );
-            r_min = r_min.min(r);
-            r_max = r_max.max(r);
+            if r.is_finite() {
+                r_min = r_min.min(r);
+                r_max = r_max.max(r);
+            }
         }
         Interval {
             r_min,

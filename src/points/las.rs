@@ -116,7 +116,7 @@ fn check_raw_header<R: Read + Seek>(
 }
 
 /// `laz` allocates the chunk table for the count it reads before reading the entries. Every chunk
-/// starts with one raw point record (20 bytes or more), so a file cannot hold more chunks than a
+/// starts with one raw point record (20 bytes or more), so a file cannot hold more chunks than an
 /// eighth of its size.
 fn check_chunk_table<R: Read + Seek>(
     path: &Path,

@@ -628,6 +628,27 @@ mod tests {
     }
 
     #[test]
+    fn a_binary_nan_names_the_point() {
+        let mut pts = sample();
+        pts[2].y = f64::NAN;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("nan.ply");
+        std::fs::write(&path, binary(true, true, &pts, false)).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ReadError::NonFinite {
+                    index: 2,
+                    line: None,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+    }
+
+    #[test]
     fn an_empty_vertex_element_holds_no_points() {
         let dir = tempfile::tempdir().unwrap();
         let path: PathBuf = dir.path().join("e.ply");

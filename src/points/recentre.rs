@@ -12,13 +12,33 @@
 use glam::DVec3;
 
 /// A point cloud moved by an exact shift: `points[i] == original[i] - shift` with no rounding,
-/// so `shift + points[i] == original[i]` exactly too (as values: a `-0.0` may come back as `0.0`).
+/// so `shift + points[i] == original[i]` exactly too.
+///
+/// Exactly as values; as bits, one case differs: on an axis with no shift the points are copied
+/// unchanged, and `0.0 + -0.0` is `+0.0`, so a `-0.0` in the input (real scans have them, written
+/// `-0.000`) comes back from `shift + p` as `0.0`. [`Recentred::restore`] gives the original bits
+/// back in every case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recentred {
     /// The shifted points, in input order.
     pub points: Vec<DVec3>,
     /// The shift that was subtracted; zero on axes that needed none or allowed none.
     pub shift: DVec3,
+}
+
+impl Recentred {
+    /// Undoes the shift on one point: `p + shift`, except on axes with no shift, where `p`'s
+    /// coordinate is returned as it is. For the recentred input points this gives back the
+    /// original coordinates bit for bit; for any other point (a circumcentre, say) it is the
+    /// correctly rounded sum.
+    pub fn restore(&self, p: DVec3) -> DVec3 {
+        let axis = |v: f64, shift: f64| if shift == 0.0 { v } else { v + shift };
+        DVec3::new(
+            axis(p.x, self.shift.x),
+            axis(p.y, self.shift.y),
+            axis(p.z, self.shift.z),
+        )
+    }
 }
 
 /// Shifts the cloud towards the origin, per axis, by a value for which every subtraction is exact
@@ -115,13 +135,21 @@ mod tests {
     fn assert_exact(original: &[DVec3], r: &Recentred) {
         assert_eq!(original.len(), r.points.len());
         for (o, p) in original.iter().zip(&r.points) {
+            assert_eq!(
+                r.restore(*p).to_array().map(f64::to_bits),
+                o.to_array().map(f64::to_bits)
+            );
             for axis in 0..3 {
                 let (x, c, d) = (o[axis], r.shift[axis], p[axis]);
-                assert_eq!(
-                    (c + d).to_bits(),
-                    x.to_bits(),
-                    "axis {axis}: {x} - {c} = {d}"
-                );
+                assert_eq!(c + d, x, "axis {axis}: {x} - {c} = {d}");
+                if !(x == 0.0 && x.is_sign_negative()) {
+                    // Bit for bit too, but for -0.0 (see `Recentred`).
+                    assert_eq!(
+                        (c + d).to_bits(),
+                        x.to_bits(),
+                        "axis {axis}: {x} - {c} = {d}"
+                    );
+                }
                 assert!(difference_is_exact(x, c), "axis {axis}: {x} - {c} inexact");
                 assert_eq!(d.to_bits(), (x - c).to_bits());
             }
@@ -245,6 +273,12 @@ mod tests {
         assert_exact(&tiny, &recentre(&tiny));
         let huge = [DVec3::splat(f64::MAX), DVec3::splat(f64::MAX / 2.0)];
         assert_exact(&huge, &recentre(&huge));
+        // Signed zeros survive `restore`, though not `shift + p`.
+        let zeros = [DVec3::new(-0.0, 5e5, -0.0), DVec3::new(1.0, 5e5 + 1.0, 0.0)];
+        let r = recentre(&zeros);
+        assert_exact(&zeros, &r);
+        assert_eq!(r.points[0].x.to_bits(), (-0.0f64).to_bits());
+        assert_eq!((r.shift + r.points[0]).x.to_bits(), 0.0f64.to_bits());
         let nan = [DVec3::new(f64::NAN, 1.0, 1.0), DVec3::new(1.0, 2.0, 2.0)];
         assert_eq!(recentre(&nan).shift.x, 0.0);
     }

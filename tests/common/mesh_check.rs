@@ -68,11 +68,8 @@ pub fn check_mesh(vertices: &[DVec3], faces: &[[u32; 3]]) -> MeshCheck {
         let start = links[0].0;
         let mut at = start;
         let mut steps = 0;
-        loop {
-            match next.get(&at) {
-                Some(&n) => at = n,
-                None => break,
-            }
+        while let Some(&n) = next.get(&at) {
+            at = n;
             steps += 1;
             if at == start || steps > links.len() {
                 break;

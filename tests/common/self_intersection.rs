@@ -62,7 +62,8 @@ pub fn find_self_intersections(
 }
 
 /// Whether faces `i` and `j` intersect improperly (in the sense of the module
-/// documentation). If either face is degenerate the answer is `true`.
+/// documentation). If either face is degenerate, or `i == j`, the answer is
+/// `true`.
 pub fn faces_intersect_improperly(
     vertices: &[DVec3],
     faces: &[[u32; 3]],
@@ -404,7 +405,7 @@ fn shared_edge_improper(u: DVec3, w: DVec3, a: DVec3, b: DVec3, axis: usize) -> 
     let sb = o2(u, w, proj(b, axis));
     // `sa` is non-zero by the choice of axis, and so is `sb` as the faces are
     // coplanar and `(u, w, b)` is not degenerate.
-    !opposite(sa, sb) && sa == 12345.0
+    !opposite(sa, sb)
 }
 
 /// Faces `(v, a, b)` and `(v, c, d)` sharing only the vertex `v`. Their
