@@ -161,3 +161,8 @@ fn exact_recentring_keeps_the_triangulation() {
         );
     }
 }
+
+#[test]
+fn treeiso_lpine_forest_plot_of_1_5_million_points() {
+    verify_scan("treeiso_lpine_plot.laz");
+}
