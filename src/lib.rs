@@ -15,4 +15,5 @@ pub mod manifold;
 pub mod output;
 pub mod pipeline;
 pub mod points;
+pub mod synthetic;
 pub mod triangulation;

@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::{
     alpha_shape_regular_facets, canonical_tets, check_invariants, CgalTriangulator, Triangulation,
     Triangulator, NO_CELL,
@@ -177,17 +178,4 @@ fn shuffled_input_gives_the_same_tetrahedra() {
     };
     let identity: Vec<u32> = (0..points.len() as u32).collect();
     assert!(to_t(canonical_tets(&t), &identity) == to_t(canonical_tets(&s), &order));
-}
-
-/// splitmix64, for reproducible shuffles without a `rand` dependency.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
 }

@@ -352,16 +352,7 @@ mod tests {
 
     /// Two tets glued on a facet, with radii 1 and 2: valid at 1 (one tet) and at 2 (both).
     fn two_tets() -> Triangulation {
-        Triangulation {
-            vertex_of_point: vec![0, 1, 2, 3, 4],
-            point_of_vertex: vec![0, 1, 2, 3, 4],
-            cells: vec![[0, 1, 2, 3], [4, 1, 3, 2]],
-            neighbors: vec![
-                [1, NO_CELL, NO_CELL, NO_CELL],
-                [0, NO_CELL, NO_CELL, NO_CELL],
-            ],
-            sq_circumradius: vec![1.0, 4.0],
-        }
+        crate::triangulation::fixtures::two_tets([1.0, 4.0])
     }
 
     fn interval() -> Interval {

@@ -98,16 +98,9 @@ pub fn compact(t: &Triangulation, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::triangulation::NO_CELL;
 
     fn one_tet() -> (Triangulation, Vec<DVec3>) {
-        let t = Triangulation {
-            vertex_of_point: vec![0, 1, 2, 3],
-            point_of_vertex: vec![0, 1, 2, 3],
-            cells: vec![[0, 1, 2, 3]],
-            neighbors: vec![[NO_CELL; 4]],
-            sq_circumradius: vec![0.75],
-        };
+        let t = crate::triangulation::fixtures::one_tet(0.75);
         let p = vec![
             DVec3::new(0.0, 0.0, 0.0),
             DVec3::new(1.0, 0.0, 0.0),

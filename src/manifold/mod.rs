@@ -339,13 +339,7 @@ mod tests {
 
     #[test]
     fn single_tet_is_a_genus_zero_sphere() {
-        let t = Triangulation {
-            vertex_of_point: vec![0, 1, 2, 3],
-            point_of_vertex: vec![0, 1, 2, 3],
-            cells: vec![[0, 1, 2, 3]],
-            neighbors: vec![[NO_CELL; 4]],
-            sq_circumradius: vec![1.0],
-        };
+        let t = crate::triangulation::fixtures::one_tet(1.0);
         let k = Complex::new(&t);
         let r = check(&t, &k, &[true]);
         assert!(r.is_valid_crown(), "{r:?}");

@@ -10,23 +10,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::{read_points, ReadError};
-
-/// splitmix64, seeded.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n.max(1) as u64) as usize
-    }
-}
+use crate::synthetic::SplitMix64;
 
 fn sample_points(n: usize) -> Vec<DVec3> {
     (0..n)
@@ -116,19 +100,19 @@ fn mutate_and_read(dir: &Path, name: &str, good: &[u8], rounds: usize, seed: u64
     let mut panics = Vec::new();
     for round in 0..rounds {
         let mut bytes = good.to_vec();
-        for _ in 0..1 + rng.below(6) {
+        for _ in 0..1 + rng.below(6) as usize {
             // Half of the damage lands in the first 400 bytes, where the headers are.
             let pos = if rng.below(2) == 0 {
-                rng.below(400.min(bytes.len()))
+                rng.below(400.min(bytes.len()) as u64) as usize
             } else {
-                rng.below(bytes.len())
+                rng.below(bytes.len() as u64) as usize
             };
             if let Some(b) = bytes.get_mut(pos) {
                 *b = rng.next_u64() as u8;
             }
         }
         if round % 4 == 0 {
-            let keep = rng.below(bytes.len());
+            let keep = rng.below(bytes.len() as u64) as usize;
             bytes.truncate(keep);
         }
         std::fs::write(&path, &bytes).unwrap();

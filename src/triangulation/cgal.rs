@@ -160,31 +160,16 @@ mod tests {
     use approx::assert_relative_eq;
 
     use super::*;
+    use crate::synthetic::SplitMix64;
     use crate::triangulation::{check_invariants, NO_CELL};
 
-    /// splitmix64: a tiny seeded generator for reproducible clouds.
-    struct SplitMix64(u64);
-
-    impl SplitMix64 {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [0, 1).
-        fn next_f64(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-        }
-        fn point(&mut self, scale: f64) -> DVec3 {
-            DVec3::new(self.next_f64(), self.next_f64(), self.next_f64()) * scale
-        }
+    fn point(rng: &mut SplitMix64, scale: f64) -> DVec3 {
+        DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale
     }
 
     fn cloud(seed: u64, n: usize) -> Vec<DVec3> {
         let mut rng = SplitMix64(seed);
-        (0..n).map(|_| rng.point(10.0)).collect()
+        (0..n).map(|_| point(&mut rng, 10.0)).collect()
     }
 
     fn triangulate(points: &[DVec3]) -> Result<Triangulation, TriangulationError> {

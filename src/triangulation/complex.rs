@@ -167,25 +167,11 @@ fn mirror_index(t: &Triangulation, c: u32, n: u32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Two positively oriented tetrahedra glued on facet (1, 2, 3).
-    fn two_tets() -> Triangulation {
-        // vertices: 0 = (0,0,0) apex below, 1,2,3 a triangle, 4 apex above.
-        Triangulation {
-            vertex_of_point: vec![0, 1, 2, 3, 4],
-            point_of_vertex: vec![0, 1, 2, 3, 4],
-            cells: vec![[0, 1, 2, 3], [4, 1, 3, 2]],
-            neighbors: vec![
-                [1, NO_CELL, NO_CELL, NO_CELL],
-                [0, NO_CELL, NO_CELL, NO_CELL],
-            ],
-            sq_circumradius: vec![1.0, 1.0],
-        }
-    }
+    use crate::triangulation::fixtures::two_tets;
 
     #[test]
     fn shared_facet_gets_one_id() {
-        let t = two_tets();
+        let t = two_tets([1.0, 1.0]);
         let k = Complex::new(&t);
         assert_eq!(k.num_facets(), 7);
         assert_eq!(k.cell_facets[0][0], k.cell_facets[1][0]);

@@ -30,6 +30,8 @@ pub use tets::{canonical_tets, write_tets};
 
 pub mod complex;
 pub use complex::Complex;
+#[cfg(test)]
+pub(crate) mod fixtures;
 
 /// The neighbour id of a hull facet: the far side is CGAL's infinite cell.
 pub const NO_CELL: u32 = u32::MAX;
