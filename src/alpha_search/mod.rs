@@ -398,4 +398,27 @@ mod tests {
         assert!(b.alpha >= 2.0 && b.alpha <= 2.2);
         assert_eq!(b.interior, vec![true, true]);
     }
+
+    #[test]
+    fn a_pinched_pair_has_no_valid_alpha() {
+        let t = crate::triangulation::fixtures::bowtie();
+        let k = Complex::new(&t);
+        let radii = Radii::new(&t);
+        let e = exact(
+            &t,
+            &k,
+            &radii,
+            interval(),
+            Criterion::default(),
+            &mut |_| {},
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.evaluations, 0,
+            "no candidate even passed the cheap counts"
+        );
+        let b = bisect(&t, &k, &radii, interval(), Criterion::default()).unwrap_err();
+        assert!(b.evaluations > 0 && b.steps.iter().all(|s| !s.valid));
+        assert!(b.to_string().contains("no alpha in"), "{b}");
+    }
 }

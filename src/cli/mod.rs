@@ -281,3 +281,42 @@ fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {
     out.flush()?;
     Ok(exit::code(exit::SUCCESS))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crownshape::classification::Interval;
+
+    #[test]
+    fn errors_map_to_the_documented_exit_codes() {
+        let none = NoValidAlpha {
+            interval: Interval {
+                r_min: 1.0,
+                r_max: 2.0,
+                a: 0.9,
+                b: 2.2,
+            },
+            criterion: Criterion::default().name(),
+            evaluations: 0,
+            steps: Vec::new(),
+        };
+        let e = anyhow::Error::new(none).context("no crown for x.xyz");
+        assert_eq!(exit_code_for(&e), exit::NO_VALID_ALPHA);
+        let flat = anyhow::Error::new(TriangulationError::Degenerate {
+            dimension: 2,
+            distinct: 5,
+        });
+        assert_eq!(exit_code_for(&flat), exit::BAD_INPUT);
+        let cpp = anyhow::Error::new(TriangulationError::Backend {
+            backend: "cgal",
+            message: "boom".into(),
+        });
+        assert_eq!(exit_code_for(&cpp), exit::INTERNAL);
+        let usage = anyhow::Error::new(UsageError("bad".into()));
+        assert_eq!(exit_code_for(&usage), exit::BAD_INPUT);
+        let other = anyhow::anyhow!("something else");
+        assert_eq!(exit_code_for(&other), exit::INTERNAL);
+        let pipe = anyhow::Error::new(std::io::Error::from(std::io::ErrorKind::BrokenPipe));
+        assert!(is_broken_pipe(&pipe.context("writing stdout")));
+    }
+}

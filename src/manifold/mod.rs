@@ -324,18 +324,7 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::triangulation::NO_CELL;
-
-    /// Two tetrahedra sharing only vertex 0: a pinched vertex when both are interior.
-    fn bowtie() -> Triangulation {
-        Triangulation {
-            vertex_of_point: vec![0, 1, 2, 3, 4, 5, 6, 0],
-            point_of_vertex: vec![0, 1, 2, 3, 4, 5, 6],
-            cells: vec![[0, 1, 2, 3], [0, 4, 5, 6]],
-            neighbors: vec![[NO_CELL; 4], [NO_CELL; 4]],
-            sq_circumradius: vec![1.0, 1.0],
-        }
-    }
+    use crate::triangulation::fixtures::bowtie;
 
     #[test]
     fn single_tet_is_a_genus_zero_sphere() {

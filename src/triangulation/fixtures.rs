@@ -27,3 +27,15 @@ pub fn two_tets(sq_radii: [f64; 2]) -> Triangulation {
         sq_circumradius: sq_radii.to_vec(),
     }
 }
+
+/// Two tetrahedra sharing only vertex 0 (point 7 duplicates point 0): with both interior, vertex 0
+/// is pinched; with one, the other's points are uncovered. No alpha gives a valid crown.
+pub fn bowtie() -> Triangulation {
+    Triangulation {
+        vertex_of_point: vec![0, 1, 2, 3, 4, 5, 6, 0],
+        point_of_vertex: vec![0, 1, 2, 3, 4, 5, 6],
+        cells: vec![[0, 1, 2, 3], [0, 4, 5, 6]],
+        neighbors: vec![[NO_CELL; 4], [NO_CELL; 4]],
+        sq_circumradius: vec![1.0, 4.0],
+    }
+}
