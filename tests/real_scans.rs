@@ -11,7 +11,7 @@ use std::time::Instant;
 use common::data::{scan, NAMED_SCANS, OTHER_SCANS};
 use common::mesh_check::check_mesh;
 use common::self_intersection::find_self_intersections;
-use crownshape::alpha_search::Criterion;
+use crownshape::alpha_search::{exact_from, Criterion, Start};
 use crownshape::pipeline::{prepare, Search};
 use crownshape::points::read_points;
 use crownshape::triangulation::alpha_shape_regular_facets;
@@ -93,6 +93,20 @@ fn verify_scan(name: &str) {
         ours == oracle,
         "{name}: faces differ from CGAL's REGULAR facets"
     );
+
+    // Starting the sweep from nothing instead of the covering alpha changes nothing.
+    let from_empty = exact_from(
+        t,
+        &prepared.complex,
+        &prepared.radii,
+        prepared.interval,
+        Criterion::default(),
+        Start::Empty,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(from_empty.alpha, found.alpha, "{name}");
+    assert!(from_empty.interior == found.interior, "{name}");
 
     // The paper's bisection finds a valid alpha, never smaller than the exact one.
     let bisected = prepared

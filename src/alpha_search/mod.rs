@@ -12,7 +12,10 @@ use serde::Serialize;
 
 use crate::classification::{Interval, Radii};
 use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
-use crate::triangulation::complex::CELL_EDGES;
+use rayon::prelude::*;
+
+use crate::boundary::boundary_side;
+use crate::triangulation::complex::{outward_facet, CELL_EDGES};
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
 /// What a valid crown must satisfy beyond being a closed 2-manifold that covers every point.
@@ -272,6 +275,90 @@ impl<'a> Sweep<'a> {
         }
     }
 
+    /// The state at `alpha`, built in bulk: the classification, coverage and fans in parallel,
+    /// the edge counts from the boundary faces alone.
+    fn at(t: &'a Triangulation, complex: &'a Complex, radii: &Radii, alpha: f64) -> Sweep<'a> {
+        let mut s = Sweep::new(t, complex);
+        s.interior = radii.classify(alpha);
+        let interior = &s.interior;
+        s.interior_star = (0..t.num_vertices() as u32)
+            .into_par_iter()
+            .map(|v| {
+                complex
+                    .star(v)
+                    .iter()
+                    .filter(|&&c| interior[c as usize])
+                    .count() as u32
+            })
+            .collect();
+        s.uncovered_points = s
+            .interior_star
+            .iter()
+            .zip(&s.multiplicity)
+            .filter(|(&n, _)| n == 0)
+            .map(|(_, &m)| m as usize)
+            .sum();
+        let faces: Vec<[u32; 3]> = (0..complex.num_facets())
+            .into_par_iter()
+            .filter_map(|f| boundary_side(t, complex, interior, f))
+            .map(|(c, i)| outward_facet(&t.cells[c], i))
+            .collect();
+        let mut on_boundary = Vec::with_capacity(3 * faces.len());
+        for tri in &faces {
+            for k in 0..3 {
+                if let Some(e) = complex.edge_id(tri[k], tri[(k + 1) % 3]) {
+                    s.edge_faces[e as usize] += 1;
+                }
+                on_boundary.push(tri[k]);
+            }
+        }
+        s.open_edges = s.edge_faces.iter().filter(|&&n| n % 2 == 1).count();
+        s.nonmanifold_edges = s.edge_faces.iter().filter(|&&n| n > 2).count();
+        on_boundary.par_sort_unstable();
+        on_boundary.dedup();
+        let bad: Vec<u32> = on_boundary
+            .par_iter()
+            .map_init(FanScratch::default, |scratch, &v| {
+                (v, vertex_fans(t, complex, interior, v, scratch) > 1)
+            })
+            .filter(|&(_, bad)| bad)
+            .map(|(v, _)| v)
+            .collect();
+        for &v in &bad {
+            s.vertex_bad[v as usize] = true;
+        }
+        s.nonmanifold_vertices = bad.len();
+        s
+    }
+
+    /// The full test at the current state when the cheap counts are clean; `Some` when it meets
+    /// the criterion.
+    fn evaluate(
+        &mut self,
+        alpha: f64,
+        criterion: Criterion,
+        steps: &mut Vec<Step>,
+    ) -> Option<Found> {
+        if self.open_edges != 0 || self.nonmanifold_edges != 0 || self.uncovered_points != 0 {
+            return None;
+        }
+        self.settle_vertices();
+        if self.nonmanifold_vertices != 0 {
+            return None;
+        }
+        let report = manifold::check(self.t, self.complex, &self.interior);
+        let valid = criterion.accepts(&report);
+        steps.push(Step::new(alpha, valid, &report));
+        valid.then(|| Found {
+            alpha,
+            interior: self.interior.clone(),
+            report,
+            valid,
+            steps: steps.clone(),
+            candidates: 0,
+        })
+    }
+
     /// Recount the fans of every vertex touched since the last call.
     fn settle_vertices(&mut self) {
         while let Some(v) = self.dirty.pop() {
@@ -290,7 +377,35 @@ impl<'a> Sweep<'a> {
     }
 }
 
-/// The smallest spectrum value whose boundary meets `criterion`, by one upward sweep.
+/// Where the exact sweep starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// With no interior cell: every spectrum value is a candidate.
+    Empty,
+    /// At [`covering_alpha`]: below it some point is on no interior cell, so no smaller spectrum
+    /// value can be valid. The cells up to it are classified in bulk, in parallel.
+    Covering,
+}
+
+/// The smallest alpha at which every point is on an interior cell: the largest, over the
+/// vertices, of the smallest radius around each. Coverage only grows with alpha, so no smaller
+/// alpha can give a valid crown.
+pub fn covering_alpha(complex: &Complex, radii: &Radii) -> f64 {
+    let nv = complex.star_offsets.len().saturating_sub(1);
+    (0..nv as u32)
+        .into_par_iter()
+        .map(|v| {
+            complex
+                .star(v)
+                .iter()
+                .map(|&c| radii.cell[c as usize])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+/// The smallest spectrum value whose boundary meets `criterion`, by one upward sweep from
+/// [`covering_alpha`].
 pub fn exact(
     t: &Triangulation,
     complex: &Complex,
@@ -299,44 +414,69 @@ pub fn exact(
     criterion: Criterion,
     progress: Progress<'_>,
 ) -> Result<Found, NoValidAlpha> {
-    let order = radii.order();
-    let mut sweep = Sweep::new(t, complex);
+    exact_from(
+        t,
+        complex,
+        radii,
+        interval,
+        criterion,
+        Start::Covering,
+        progress,
+    )
+}
+
+/// [`exact`] with a choice of start; both starts give the same answer (tested), `Covering`
+/// sweeps far fewer cells.
+pub fn exact_from(
+    t: &Triangulation,
+    complex: &Complex,
+    radii: &Radii,
+    interval: Interval,
+    criterion: Criterion,
+    start: Start,
+    progress: Progress<'_>,
+) -> Result<Found, NoValidAlpha> {
+    let (mut sweep, order) = match start {
+        Start::Empty => (Sweep::new(t, complex), radii.order()),
+        Start::Covering => {
+            let alpha = covering_alpha(complex, radii);
+            let sweep = Sweep::at(t, complex, radii, alpha);
+            (sweep, radii.order_above(alpha))
+        }
+    };
     let mut steps = Vec::new();
     let mut candidates = 0usize;
     let mut next = 0usize;
     let n = order.len();
     let tick = (n / 200).max(1);
-    while next < n {
-        let alpha = radii.cell[order[next] as usize];
-        while next < n && radii.cell[order[next] as usize] == alpha {
+    // At the covering start, the start itself is the first candidate.
+    let mut alpha = match start {
+        Start::Empty => None,
+        Start::Covering => Some(covering_alpha(complex, radii)),
+    };
+    loop {
+        if let Some(alpha) = alpha {
+            candidates += 1;
+            if let Some(found) = sweep.evaluate(alpha, criterion, &mut steps) {
+                progress(1.0);
+                return Ok(Found {
+                    candidates,
+                    ..found
+                });
+            }
+        }
+        if next >= n {
+            break;
+        }
+        let a = radii.cell[order[next] as usize];
+        while next < n && radii.cell[order[next] as usize] == a {
             sweep.add(order[next] as usize);
             next += 1;
             if next % tick == 0 {
                 progress(next as f64 / n as f64);
             }
         }
-        candidates += 1;
-        if sweep.open_edges != 0 || sweep.nonmanifold_edges != 0 || sweep.uncovered_points != 0 {
-            continue;
-        }
-        sweep.settle_vertices();
-        if sweep.nonmanifold_vertices != 0 {
-            continue;
-        }
-        let report = manifold::check(t, complex, &sweep.interior);
-        let valid = criterion.accepts(&report);
-        steps.push(Step::new(alpha, valid, &report));
-        if valid {
-            progress(1.0);
-            return Ok(Found {
-                alpha,
-                interior: sweep.interior,
-                report,
-                valid,
-                steps,
-                candidates,
-            });
-        }
+        alpha = Some(a);
     }
     Err(NoValidAlpha {
         interval,
@@ -369,20 +509,24 @@ mod tests {
         let t = two_tets();
         let k = Complex::new(&t);
         let radii = Radii::new(&t);
-        let found = exact(
-            &t,
-            &k,
-            &radii,
-            interval(),
-            Criterion::default(),
-            &mut |_| {},
-        )
-        .unwrap();
-        // at alpha 1 vertex 4 is uncovered, so the answer is 2
-        assert_eq!(found.alpha, 2.0);
-        assert_eq!(found.report.faces, 6);
-        assert_eq!(found.interior, vec![true, true]);
-        assert_eq!(found.candidates, 2);
+        assert_eq!(covering_alpha(&k, &radii), 2.0);
+        for (start, candidates) in [(Start::Empty, 2), (Start::Covering, 1)] {
+            let found = exact_from(
+                &t,
+                &k,
+                &radii,
+                interval(),
+                Criterion::default(),
+                start,
+                &mut |_| {},
+            )
+            .unwrap();
+            // at alpha 1 vertex 4 is uncovered, so the answer is 2
+            assert_eq!(found.alpha, 2.0);
+            assert_eq!(found.report.faces, 6);
+            assert_eq!(found.interior, vec![true, true]);
+            assert_eq!(found.candidates, candidates, "{start:?}");
+        }
         let fixed1 = fixed(&t, &k, &radii, 1.0, Criterion::default());
         assert!(!fixed1.valid);
         assert_eq!(fixed1.report.uncovered_points, 1);

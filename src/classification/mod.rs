@@ -7,6 +7,7 @@
 //! `--alpha` reproduces the same classification bit for bit.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
@@ -26,7 +27,7 @@ impl Radii {
     /// The radii from the backend's squared circumradii.
     pub fn new(t: &Triangulation) -> Radii {
         Radii {
-            cell: t.sq_circumradius.iter().map(|&s| s.sqrt()).collect(),
+            cell: t.sq_circumradius.par_iter().map(|&s| s.sqrt()).collect(),
         }
     }
 
@@ -42,17 +43,33 @@ impl Radii {
     /// interior as alpha grows.
     pub fn order(&self) -> Vec<u32> {
         let mut order: Vec<u32> = (0..self.cell.len() as u32).collect();
-        order.sort_unstable_by(|&a, &b| {
+        self.sort_by_radius(&mut order);
+        order
+    }
+
+    /// The ids of the cells with `R(T) > alpha`, in [`Radii::order`]'s order.
+    pub fn order_above(&self, alpha: f64) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..self.cell.len() as u32)
+            .filter(|&c| {
+                let r = self.cell[c as usize];
+                r > alpha || r.is_nan()
+            })
+            .collect();
+        self.sort_by_radius(&mut order);
+        order
+    }
+
+    fn sort_by_radius(&self, order: &mut [u32]) {
+        order.par_sort_unstable_by(|&a, &b| {
             self.cell[a as usize]
                 .total_cmp(&self.cell[b as usize])
                 .then(a.cmp(&b))
         });
-        order
     }
 
     /// Interior flags at `alpha`: `R(T) <= alpha`.
     pub fn classify(&self, alpha: f64) -> Vec<bool> {
-        self.cell.iter().map(|&r| r <= alpha).collect()
+        self.cell.par_iter().map(|&r| r <= alpha).collect()
     }
 
     /// The largest squared circumradius among the cells interior at `alpha`: passing it to CGAL's
@@ -95,19 +112,30 @@ impl Interval {
             r_min = r_min.min(r);
             r_max = r_max.max(r);
         }
-        for (&c, &i) in complex.facet_cell.iter().zip(&complex.facet_index) {
-            let cell = &t.cells[c as usize];
-            let [a, b, d] = crate::triangulation::complex::outward_facet(cell, i as usize);
-            let r = triangle_circumradius(
-                t.position(points, a),
-                t.position(points, b),
-                t.position(points, d),
+        let (f_min, f_max) = complex
+            .facet_cell
+            .par_iter()
+            .zip(&complex.facet_index)
+            .map(|(&c, &i)| {
+                let cell = &t.cells[c as usize];
+                let [a, b, d] = crate::triangulation::complex::outward_facet(cell, i as usize);
+                triangle_circumradius(
+                    t.position(points, a),
+                    t.position(points, b),
+                    t.position(points, d),
+                )
+            })
+            .filter(|r| r.is_finite())
+            .fold(
+                || (f64::INFINITY, 0.0f64),
+                |(lo, hi), r| (lo.min(r), hi.max(r)),
+            )
+            .reduce(
+                || (f64::INFINITY, 0.0f64),
+                |a, b| (a.0.min(b.0), a.1.max(b.1)),
             );
-            if r.is_finite() {
-                r_min = r_min.min(r);
-                r_max = r_max.max(r);
-            }
-        }
+        r_min = r_min.min(f_min);
+        r_max = r_max.max(f_max);
         Interval {
             r_min,
             r_max,

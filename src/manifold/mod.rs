@@ -5,6 +5,7 @@
 //! (edges, coverage) incrementally and uses [`vertex_fans`] locally, then confirms each candidate
 //! with [`check`].
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::boundary::boundary_side;
@@ -279,24 +280,25 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
             on_boundary[v as usize] = true;
         }
     }
-    let mut scratch = FanScratch::default();
-    for v in 0..nv as u32 {
-        if !on_boundary[v as usize] {
-            continue;
-        }
-        report.vertices += 1;
-        let fans = vertex_fans(t, complex, interior, v, &mut scratch);
-        if fans > 1 {
-            report.nonmanifold_vertices += 1;
-            push(
-                &mut report,
-                2,
-                Defect::NonManifoldVertex {
-                    point: name(v),
-                    fans,
-                },
-            );
-        }
+    report.vertices = on_boundary.iter().filter(|&&b| b).count();
+    let pinched: Vec<(u32, u32)> = (0..nv as u32)
+        .into_par_iter()
+        .filter(|&v| on_boundary[v as usize])
+        .map_init(FanScratch::default, |scratch, v| {
+            (v, vertex_fans(t, complex, interior, v, scratch))
+        })
+        .filter(|&(_, fans)| fans > 1)
+        .collect();
+    report.nonmanifold_vertices = pinched.len();
+    for &(v, fans) in &pinched {
+        push(
+            &mut report,
+            2,
+            Defect::NonManifoldVertex {
+                point: name(v),
+                fans,
+            },
+        );
     }
     let mut covered = vec![false; nv];
     for (cell, &inside) in t.cells.iter().zip(interior) {

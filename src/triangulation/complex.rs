@@ -4,6 +4,8 @@
 //! Built once per triangulation in O(cells) time and memory, with u32 ids and flat arrays, so the
 //! classification, the boundary, the manifold test and the alpha sweep never hash a face or an edge.
 
+use rayon::prelude::*;
+
 use super::{Triangulation, NO_CELL};
 
 /// CGAL's `vertex_triple_index`: the vertices of facet `i` of a cell, ordered so that the facet
@@ -83,24 +85,43 @@ impl Complex {
             }
         }
 
-        let mut edge_offsets = Vec::with_capacity(nv + 1);
-        let mut edge_targets = Vec::with_capacity(7 * nv);
-        let mut scratch = Vec::new();
-        edge_offsets.push(0u32);
-        for u in 0..nv {
-            scratch.clear();
-            let star = &star_cells[star_offsets[u] as usize..star_offsets[u + 1] as usize];
-            for &c in star {
-                for &w in &t.cells[c as usize] {
-                    if w as usize > u {
-                        scratch.push(w);
+        // Edges: each vertex's higher neighbours, sorted, in parallel over blocks of vertices.
+        const BLOCK: usize = 4096;
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nv.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(nv));
+                let mut counts = Vec::with_capacity(hi - lo);
+                let mut targets = Vec::with_capacity(7 * (hi - lo));
+                let mut scratch = Vec::new();
+                for u in lo..hi {
+                    scratch.clear();
+                    let star = &star_cells[star_offsets[u] as usize..star_offsets[u + 1] as usize];
+                    for &c in star {
+                        for &w in &t.cells[c as usize] {
+                            if w as usize > u {
+                                scratch.push(w);
+                            }
+                        }
                     }
+                    scratch.sort_unstable();
+                    scratch.dedup();
+                    targets.extend_from_slice(&scratch);
+                    counts.push(scratch.len() as u32);
                 }
+                (counts, targets)
+            })
+            .collect();
+        let total: usize = blocks.iter().map(|(_, t)| t.len()).sum();
+        let mut edge_offsets = Vec::with_capacity(nv + 1);
+        let mut edge_targets = Vec::with_capacity(total);
+        edge_offsets.push(0u32);
+        for (counts, targets) in blocks {
+            for n in counts {
+                let last = *edge_offsets.last().unwrap_or(&0);
+                edge_offsets.push(last + n);
             }
-            scratch.sort_unstable();
-            scratch.dedup();
-            edge_targets.extend_from_slice(&scratch);
-            edge_offsets.push(edge_targets.len() as u32);
+            edge_targets.extend_from_slice(&targets);
         }
 
         Complex {
