@@ -271,3 +271,51 @@ fn refuses_to_overwrite_the_input_and_keeps_old_outputs_on_failure() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+#[test]
+fn spectrum_prints_the_curve_and_writes_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("curve.csv");
+    let report = dir.path().join("r.json");
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "-o",
+        s(&dir.path().join("m.ply")),
+        "--report",
+        s(&report),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let exact_alpha = json["alpha"].as_f64().unwrap();
+
+    let o = run(&[
+        "spectrum",
+        s(&sample()),
+        "--samples",
+        "12",
+        "--csv",
+        s(&csv),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.lines().next().unwrap().contains("alpha"));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert!(rows.len() >= 12, "{}", rows.len());
+    assert_eq!(table.lines().count(), rows.len() + 1);
+    let alphas: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert!(alphas.windows(2).all(|w| w[0] < w[1]));
+    // The exact search's alpha is sampled, valid, with the same face count; nothing below it is
+    // valid.
+    let at = alphas.iter().position(|&a| a == exact_alpha).unwrap();
+    assert_eq!(rows[at][1], "true");
+    assert_eq!(rows[at][3], json["faces"].to_string());
+    assert!(rows[..at].iter().all(|r| r[1] == "false"));
+}

@@ -10,6 +10,8 @@
 
 use serde::Serialize;
 
+pub mod spectrum;
+
 use crate::classification::{Interval, Radii};
 use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
 use rayon::prelude::*;

@@ -25,6 +25,9 @@ pub enum Command {
     Interval(InputArgs),
     /// Triangulate a point cloud and print counts and time.
     Triangulate(TriangulateArgs),
+    /// The alpha spectrum as a curve: at sampled critical values, validity, defects, faces,
+    /// boundary points, components and volume.
+    Spectrum(SpectrumArgs),
 }
 
 /// Triangulation backend.
@@ -55,6 +58,9 @@ pub struct InputArgs {
     /// No progress or summary on stderr (errors are still printed).
     #[arg(short, long)]
     pub quiet: bool,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
 }
 
 #[derive(Debug, Args)]
@@ -93,4 +99,19 @@ pub struct ReconstructArgs {
     /// Write the boundary points alone (.xyz/.txt/.csv/.asc or .ply).
     #[arg(long, value_name = "FILE")]
     pub boundary_points: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SpectrumArgs {
+    #[command(flatten)]
+    pub common: InputArgs,
+    /// Spectrum values to sample (log-spaced), besides the covering and the exact alpha.
+    #[arg(long, value_name = "N", default_value_t = 60)]
+    pub samples: usize,
+    /// Also write the curve as CSV.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Judge validity with the single-component criterion too.
+    #[arg(long)]
+    pub single_component: bool,
 }

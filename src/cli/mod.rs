@@ -13,16 +13,18 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 
-use crownshape::alpha_search::{Criterion, NoValidAlpha};
+use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
 use crownshape::output::{
-    same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat, Report, Timings,
-    WriteError, WriteOptions,
+    check_target, same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat, Report,
+    Timings, WriteError, WriteOptions,
 };
 use crownshape::pipeline::{prepare, Prepared, Search};
 use crownshape::points::{read_points, ReadError};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
-use args::{BackendArg, Cli, Command, InputArgs, ReconstructArgs, SearchArg, TriangulateArgs};
+use args::{
+    BackendArg, Cli, Command, InputArgs, ReconstructArgs, SearchArg, SpectrumArgs, TriangulateArgs,
+};
 use progress::Stage;
 
 /// A mistake in the arguments, found before any work.
@@ -57,6 +59,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Reconstruct(a) => reconstruct(a),
         Command::Interval(a) => interval(a),
         Command::Triangulate(a) => triangulate(a),
+        Command::Spectrum(a) => spectrum(a),
     }
 }
 
@@ -102,6 +105,10 @@ fn backend_name(b: BackendArg) -> &'static str {
 
 /// Read and triangulate, with spinners; returns the prepared cloud and the read time.
 fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
+    // The global pool can be set once; a second call (tests in one process) keeps the first.
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(common.threads)
+        .build_global();
     let start = Instant::now();
     let stage = Stage::spinner(common.quiet, &format!("reading {}", common.input.display()));
     let cloud = read_points(&common.input);
@@ -258,6 +265,91 @@ fn interval(a: InputArgs) -> Result<ExitCode> {
     writeln!(out, "A {}", i.a)?;
     writeln!(out, "B {}", i.b)?;
     out.flush()?;
+    Ok(exit::code(exit::SUCCESS))
+}
+
+fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
+    if let Some(p) = &a.csv {
+        refuse_input(&a.common.input, p, "CSV file")?;
+        check_target(p)?;
+    }
+    let criterion = Criterion {
+        single_component: a.single_component,
+    };
+    let (prepared, _) = read_and_prepare(&a.common)?;
+    let (t, k, r) = (&prepared.triangulation, &prepared.complex, &prepared.radii);
+    let found = exact(t, k, r, prepared.interval, criterion, &mut |_| {}).ok();
+    let mut extra = vec![covering_alpha(k, r)];
+    extra.extend(found.as_ref().map(|f| f.alpha));
+    let values = spectrum::sample_values(r, a.samples, &extra);
+    let stage = Stage::bar(a.common.quiet, "sampling the spectrum");
+    let rows = spectrum::curve(
+        t,
+        k,
+        r,
+        &prepared.recentred.points,
+        &values,
+        criterion,
+        &mut |f| stage.set_fraction(f),
+    );
+    stage.finish();
+    if let Some(p) = &a.csv {
+        write_atomically(p, |w| {
+            writeln!(w, "{}", spectrum::CSV_HEADER)?;
+            for row in &rows {
+                writeln!(w, "{}", row.csv())?;
+            }
+            Ok(())
+        })?;
+    }
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{:>14} {:>5} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>5} {:>12}",
+        "alpha",
+        "valid",
+        "faces",
+        "bpoints",
+        "nm_edges",
+        "nm_verts",
+        "uncover",
+        "cells",
+        "comps",
+        "genus",
+        "volume"
+    )?;
+    for row in &rows {
+        writeln!(
+            out,
+            "{:>14.6} {:>5} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>5} {:>12.4}",
+            row.alpha,
+            if row.valid { "yes" } else { "no" },
+            row.faces,
+            row.boundary_points,
+            row.nonmanifold_edges,
+            row.nonmanifold_vertices,
+            row.uncovered_points,
+            row.interior_cells,
+            row.components,
+            row.genus.map_or_else(|| "-".to_string(), |g| g.to_string()),
+            row.volume
+        )?;
+    }
+    out.flush()?;
+    if !a.common.quiet {
+        match &found {
+            Some(f) => eprintln!(
+                "crownshape: {}: smallest valid alpha {} (exact search); every point covered from {}",
+                a.common.input.display(),
+                f.alpha,
+                extra[0]
+            ),
+            None => eprintln!(
+                "crownshape: {}: no valid alpha in the spectrum",
+                a.common.input.display()
+            ),
+        }
+    }
     Ok(exit::code(exit::SUCCESS))
 }
 
