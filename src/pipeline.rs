@@ -57,7 +57,7 @@ pub fn prepare(points: &[DVec3], backend: Backend) -> Result<Prepared, Triangula
     let start = Instant::now();
     let complex = Complex::new(&triangulation);
     let radii = Radii::new(&triangulation);
-    let interval = Interval::new(&triangulation, &complex, &recentred.points, &radii);
+    let interval = Interval::new(&triangulation, &recentred.points, &radii);
     let classify_s = start.elapsed().as_secs_f64();
     Ok(Prepared {
         recentred,
@@ -106,7 +106,7 @@ impl Prepared {
     pub fn extract(&self, found: Found) -> Crown {
         let t = &self.triangulation;
         let points = &self.recentred.points;
-        let faces = boundary::boundary_faces(t, &self.complex, &found.interior);
+        let faces = boundary::boundary_faces(t, &found.interior);
         let volume = boundary::volume(t, points, &found.interior);
         let area = boundary::area(t, points, &faces);
         let (vertex_points, faces) = boundary::compact(t, &faces);

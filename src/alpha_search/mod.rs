@@ -16,8 +16,8 @@ use crate::classification::{Interval, Radii};
 use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
 use rayon::prelude::*;
 
-use crate::boundary::boundary_side;
-use crate::triangulation::complex::{outward_facet, CELL_EDGES};
+use crate::boundary::boundary_faces;
+use crate::triangulation::complex::CELL_EDGES;
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
 /// What a valid crown must satisfy beyond being a closed 2-manifold that covers every point.
@@ -300,11 +300,7 @@ impl<'a> Sweep<'a> {
             .filter(|(&n, _)| n == 0)
             .map(|(_, &m)| m as usize)
             .sum();
-        let faces: Vec<[u32; 3]> = (0..complex.num_facets())
-            .into_par_iter()
-            .filter_map(|f| boundary_side(t, complex, interior, f))
-            .map(|(c, i)| outward_facet(&t.cells[c], i))
-            .collect();
+        let faces = boundary_faces(t, interior);
         let mut on_boundary = Vec::with_capacity(3 * faces.len());
         for tri in &faces {
             for k in 0..3 {
@@ -363,10 +359,27 @@ impl<'a> Sweep<'a> {
 
     /// Recount the fans of every vertex touched since the last call.
     fn settle_vertices(&mut self) {
-        while let Some(v) = self.dirty.pop() {
+        let (t, complex, interior) = (self.t, self.complex, &self.interior);
+        // Few dirty vertices: count here; many (after a long run of unclean candidates): in
+        // parallel.
+        let fans: Vec<(u32, bool)> = if self.dirty.len() < 256 {
+            let scratch = &mut self.scratch;
+            self.dirty
+                .iter()
+                .map(|&v| (v, vertex_fans(t, complex, interior, v, scratch) > 1))
+                .collect()
+        } else {
+            self.dirty
+                .par_iter()
+                .map_init(FanScratch::default, |scratch, &v| {
+                    (v, vertex_fans(t, complex, interior, v, scratch) > 1)
+                })
+                .collect()
+        };
+        self.dirty.clear();
+        for (v, bad) in fans {
             let vi = v as usize;
             self.is_dirty[vi] = false;
-            let bad = vertex_fans(self.t, self.complex, &self.interior, v, &mut self.scratch) > 1;
             if bad != self.vertex_bad[vi] {
                 self.vertex_bad[vi] = bad;
                 if bad {

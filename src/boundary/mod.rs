@@ -5,41 +5,23 @@
 //! exterior side, i.e. away from its interior cell (CGAL's `REGULAR` facets in `REGULARIZED` mode).
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::classification::neighbour_interior;
 use crate::triangulation::complex::outward_facet;
-use crate::triangulation::{Complex, Triangulation};
+use crate::triangulation::Triangulation;
 
-/// Whether facet `f` separates an interior from an exterior cell; if so, the interior cell and
-/// the facet's index in it.
-#[inline]
-pub fn boundary_side(
-    t: &Triangulation,
-    complex: &Complex,
-    interior: &[bool],
-    f: usize,
-) -> Option<(usize, usize)> {
-    let c = complex.facet_cell[f] as usize;
-    let i = complex.facet_index[f] as usize;
-    let inside = interior[c];
-    let other = neighbour_interior(t, interior, c, i);
-    match (inside, other) {
-        (true, false) => Some((c, i)),
-        (false, true) => {
-            let n = t.neighbors[c][i] as usize;
-            let j = t.neighbors[n].iter().position(|&x| x as usize == c)?;
-            Some((n, j))
-        }
-        _ => None,
-    }
-}
-
-/// The outward-oriented boundary faces at the given classification, as vertex-id triples, in
-/// facet-id order.
-pub fn boundary_faces(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Vec<[u32; 3]> {
-    (0..complex.num_facets())
-        .filter_map(|f| boundary_side(t, complex, interior, f))
-        .map(|(c, i)| outward_facet(&t.cells[c], i))
+/// The outward-oriented boundary faces at the given classification, as vertex-id triples: each
+/// is found once, from its interior cell, in cell order (in parallel).
+pub fn boundary_faces(t: &Triangulation, interior: &[bool]) -> Vec<[u32; 3]> {
+    (0..t.num_cells())
+        .into_par_iter()
+        .filter(|&c| interior[c])
+        .flat_map_iter(|c| {
+            (0..4)
+                .filter(move |&i| !neighbour_interior(t, interior, c, i))
+                .map(move |i| outward_facet(&t.cells[c], i))
+        })
         .collect()
 }
 
@@ -113,9 +95,8 @@ mod tests {
     #[test]
     fn single_interior_tet_is_its_four_outward_facets() {
         let (t, p) = one_tet();
-        let k = Complex::new(&t);
-        assert!(boundary_faces(&t, &k, &[false]).is_empty());
-        let faces = boundary_faces(&t, &k, &[true]);
+        assert!(boundary_faces(&t, &[false]).is_empty());
+        let faces = boundary_faces(&t, &[true]);
         assert_eq!(faces.len(), 4);
         // Divergence theorem: the outward faces enclose +volume.
         let signed: f64 = faces

@@ -9,7 +9,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::triangulation::{Complex, Triangulation, NO_CELL};
+use crate::triangulation::{Triangulation, NO_CELL};
 
 /// The paper's factors: `A = 0.9 r_min`, `B = 1.1 r_max`.
 pub const INTERVAL_LOWER_FACTOR: f64 = 0.9;
@@ -72,15 +72,31 @@ impl Radii {
         self.cell.par_iter().map(|&r| r <= alpha).collect()
     }
 
-    /// The largest squared circumradius among the cells interior at `alpha`: passing it to CGAL's
-    /// `Alpha_shape_3` (which compares squared radii) gives the same interior set.
+    /// A squared alpha that separates the cells interior at `alpha` from the others: midway
+    /// between the largest squared radius inside and the smallest outside. CGAL's
+    /// `Alpha_shape_3`, which compares squared radii that it computes itself (from its own vertex
+    /// order, so possibly an ulp away from ours), gives the same interior set there.
     pub fn squared_alpha_for(&self, t: &Triangulation, alpha: f64) -> f64 {
-        self.cell
-            .iter()
+        let (inside, outside) = self
+            .cell
+            .par_iter()
             .zip(&t.sq_circumradius)
-            .filter(|(&r, _)| r <= alpha)
-            .map(|(_, &s)| s)
-            .fold(0.0, f64::max)
+            .fold(
+                || (0.0f64, f64::INFINITY),
+                |(i, o), (&r, &s)| {
+                    if r <= alpha {
+                        (i.max(s), o)
+                    } else {
+                        (i, o.min(s))
+                    }
+                },
+            )
+            .reduce(|| (0.0, f64::INFINITY), |a, b| (a.0.max(b.0), a.1.min(b.1)));
+        if outside.is_finite() {
+            inside + (outside - inside) / 2.0
+        } else {
+            inside
+        }
     }
 }
 
@@ -103,7 +119,7 @@ impl Interval {
     /// A face's circumcircle is a section of each incident cell's circumsphere, so `r(F) <= R(T)`:
     /// `r_max` is always a cell radius, while `r_min` is a face radius. Non-finite radii (cells
     /// flat to within rounding) are left out.
-    pub fn new(t: &Triangulation, complex: &Complex, points: &[DVec3], radii: &Radii) -> Interval {
+    pub fn new(t: &Triangulation, points: &[DVec3], radii: &Radii) -> Interval {
         let mut r_min = f64::INFINITY;
         let mut r_max: f64 = 0.0;
         // A cell so flat that its circumradius overflows (the kernel returns +inf) is interior at
@@ -112,18 +128,22 @@ impl Interval {
             r_min = r_min.min(r);
             r_max = r_max.max(r);
         }
-        let (f_min, f_max) = complex
-            .facet_cell
-            .par_iter()
-            .zip(&complex.facet_index)
-            .map(|(&c, &i)| {
-                let cell = &t.cells[c as usize];
-                let [a, b, d] = crate::triangulation::complex::outward_facet(cell, i as usize);
-                triangle_circumradius(
-                    t.position(points, a),
-                    t.position(points, b),
-                    t.position(points, d),
-                )
+        // Every facet once: from its lower-id cell, or from its only cell on the hull.
+        let (f_min, f_max) = (0..t.num_cells())
+            .into_par_iter()
+            .flat_map_iter(|c| {
+                (0..4).filter_map(move |i| {
+                    let n = t.neighbors[c][i];
+                    (n == NO_CELL || (c as u32) < n).then(|| {
+                        let [a, b, d] =
+                            crate::triangulation::complex::outward_facet(&t.cells[c], i);
+                        triangle_circumradius(
+                            t.position(points, a),
+                            t.position(points, b),
+                            t.position(points, d),
+                        )
+                    })
+                })
             })
             .filter(|r| r.is_finite())
             .fold(

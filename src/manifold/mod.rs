@@ -8,8 +8,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::boundary::boundary_side;
-use crate::triangulation::complex::outward_facet;
+use crate::boundary::boundary_faces;
 use crate::triangulation::{Complex, Triangulation};
 
 /// At most this many defects of each kind are named in a report.
@@ -174,59 +173,24 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
         [p.min(q), p.max(q)]
     };
 
-    // Boundary faces, and per edge: how many faces, the direction balance, the first face.
-    let ne = complex.num_edges();
-    let mut edge_faces = vec![0u32; ne];
-    let mut edge_direction = vec![0i32; ne];
-    let mut edge_first = vec![u32::MAX; ne];
-    let mut faces: Vec<[u32; 3]> = Vec::new();
-    let mut face_edges: Vec<[u32; 3]> = Vec::new();
-    for f in 0..complex.num_facets() {
-        let Some((c, i)) = boundary_side(t, complex, interior, f) else {
-            continue;
-        };
-        let tri = outward_facet(&t.cells[c], i);
-        let mut ids = [0u32; 3];
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            // Every facet edge is an edge of the triangulation.
-            let e = complex.edge_id(a, b).unwrap_or(0) as usize;
-            edge_faces[e] += 1;
-            edge_direction[e] += if a < b { 1 } else { -1 };
-            ids[k] = e as u32;
-        }
-        faces.push(tri);
-        face_edges.push(ids);
-    }
+    // Boundary faces; then one record per (face, edge), grouped by edge id.
+    let faces = boundary_faces(t, interior);
     report.faces = faces.len();
+    // (edge id, face index, +1 if the face runs from the smaller vertex id to the larger)
+    let mut sides: Vec<(u32, u32, i32)> = faces
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(fi, tri)| {
+            (0..3).map(move |k| {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                // Every facet edge is an edge of the triangulation.
+                let e = complex.edge_id(a, b).unwrap_or(u32::MAX);
+                (e, fi as u32, if a < b { 1 } else { -1 })
+            })
+        })
+        .collect();
+    sides.par_sort_unstable();
 
-    // Faces joined through shared edges.
-    let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
-    let mut components = faces.len();
-    for (fi, ids) in face_edges.iter().enumerate() {
-        for &e in ids {
-            let e = e as usize;
-            if edge_first[e] == u32::MAX {
-                edge_first[e] = fi as u32;
-            } else {
-                let (ra, rb) = (
-                    find(&mut parent, fi as u32),
-                    find(&mut parent, edge_first[e]),
-                );
-                if ra != rb {
-                    parent[ra as usize] = rb;
-                    components -= 1;
-                }
-            }
-        }
-    }
-    report.components = components;
-
-    let endpoints = if faces.is_empty() {
-        Vec::new()
-    } else {
-        complex.edge_endpoints()
-    };
     let mut examples = [0usize; 5];
     let mut push = |report: &mut ManifoldReport, kind: usize, d: Defect| {
         if examples[kind] < MAX_EXAMPLES {
@@ -234,43 +198,38 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
             report.examples.push(d);
         }
     };
-    for e in 0..ne {
-        let n = edge_faces[e];
-        if n == 0 {
-            continue;
-        }
+    // Faces joined through shared edges.
+    let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
+    let mut components = faces.len();
+    for group in sides.chunk_by(|x, y| x.0 == y.0) {
         report.edges += 1;
-        let [a, b] = endpoints[e];
+        let first = group[0].1;
+        for &(_, fi, _) in &group[1..] {
+            let (ra, rb) = (find(&mut parent, fi), find(&mut parent, first));
+            if ra != rb {
+                parent[ra as usize] = rb;
+                components -= 1;
+            }
+        }
+        let n = group.len() as u32;
+        let direction: i32 = group.iter().map(|x| x.2).sum();
+        let tri = faces[first as usize];
+        let k = (0..3)
+            .find(|&k| complex.edge_id(tri[k], tri[(k + 1) % 3]) == Some(group[0].0))
+            .unwrap_or(0);
+        let points = name_edge(tri[k], tri[(k + 1) % 3]);
         if n % 2 == 1 {
             report.open_edges += 1;
-            push(
-                &mut report,
-                0,
-                Defect::OpenEdge {
-                    points: name_edge(a, b),
-                },
-            );
+            push(&mut report, 0, Defect::OpenEdge { points });
         } else if n > 2 {
             report.nonmanifold_edges += 1;
-            push(
-                &mut report,
-                1,
-                Defect::NonManifoldEdge {
-                    points: name_edge(a, b),
-                    faces: n,
-                },
-            );
-        } else if edge_direction[e] != 0 {
+            push(&mut report, 1, Defect::NonManifoldEdge { points, faces: n });
+        } else if direction != 0 {
             report.orientation_conflicts += 1;
-            push(
-                &mut report,
-                3,
-                Defect::OrientationConflict {
-                    points: name_edge(a, b),
-                },
-            );
+            push(&mut report, 3, Defect::OrientationConflict { points });
         }
     }
+    report.components = components;
 
     // Vertices: fans of boundary faces, and coverage.
     let nv = t.num_vertices();

@@ -53,8 +53,9 @@ pub struct Report {
     pub unique_points: usize,
     pub backend: String,
     pub alpha: f64,
-    /// The largest squared circumradius of an interior cell: CGAL's `Alpha_shape_3` at this
-    /// squared alpha has exactly this crown's faces as its `REGULAR` facets.
+    /// A squared alpha midway between the interior cells' largest squared circumradius and the
+    /// exterior cells' smallest: CGAL's `Alpha_shape_3` at this squared alpha has exactly this
+    /// crown's faces as its `REGULAR` facets.
     pub alpha_squared: f64,
     pub interval: IntervalReport,
     pub search: SearchReport,

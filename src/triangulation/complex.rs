@@ -1,12 +1,13 @@
-//! The combinatorial index over a triangulation that the later stages share: one id per facet, one
-//! id per edge, and the star (incident cells) of every vertex.
+//! The combinatorial index over a triangulation that the later stages share: one id per edge, and
+//! the star (incident cells) of every vertex. (Facets need no ids: a boundary face is found from
+//! its interior cell, and each facet is enumerated once from its lower-id cell.)
 //!
 //! Built once per triangulation in O(cells) time and memory, with u32 ids and flat arrays, so the
 //! classification, the boundary, the manifold test and the alpha sweep never hash a face or an edge.
 
 use rayon::prelude::*;
 
-use super::{Triangulation, NO_CELL};
+use super::Triangulation;
 
 /// CGAL's `vertex_triple_index`: the vertices of facet `i` of a cell, ordered so that the facet
 /// faces into the cell (its normal by the right-hand rule points to vertex `i`).
@@ -23,15 +24,9 @@ pub fn outward_facet(cell: &[u32; 4], i: usize) -> [u32; 3] {
     [cell[t[0]], cell[t[2]], cell[t[1]]]
 }
 
-/// Facet, edge and vertex-star ids over a [`Triangulation`].
+/// Edge ids and vertex stars over a [`Triangulation`].
 #[derive(Debug, Clone, Default)]
 pub struct Complex {
-    /// `cell_facets[c][i]`: the id of facet `i` of cell `c` (shared with the neighbour across it).
-    pub cell_facets: Vec<[u32; 4]>,
-    /// For every facet id, the cell it is stored with (the lower cell id of its two cells).
-    pub facet_cell: Vec<u32>,
-    /// For every facet id, its index in `facet_cell`'s cell.
-    pub facet_index: Vec<u8>,
     /// CSR offsets into `star_cells`, one per vertex plus one.
     pub star_offsets: Vec<u32>,
     /// The cells incident to each vertex, ascending.
@@ -44,27 +39,10 @@ pub struct Complex {
 }
 
 impl Complex {
-    /// Index `t`'s facets, edges and vertex stars.
+    /// Index `t`'s edges and vertex stars.
     pub fn new(t: &Triangulation) -> Complex {
         let nc = t.cells.len();
         let nv = t.num_vertices();
-
-        let mut cell_facets = vec![[0u32; 4]; nc];
-        let mut facet_cell = Vec::with_capacity(2 * nc + 16);
-        let mut facet_index = Vec::with_capacity(2 * nc + 16);
-        for c in 0..nc {
-            for i in 0..4 {
-                let n = t.neighbors[c][i];
-                if n == NO_CELL || (c as u32) < n {
-                    cell_facets[c][i] = facet_cell.len() as u32;
-                    facet_cell.push(c as u32);
-                    facet_index.push(i as u8);
-                } else {
-                    let j = mirror_index(t, c as u32, n);
-                    cell_facets[c][i] = cell_facets[n as usize][j];
-                }
-            }
-        }
 
         let mut star_offsets = vec![0u32; nv + 1];
         for cell in &t.cells {
@@ -125,19 +103,11 @@ impl Complex {
         }
 
         Complex {
-            cell_facets,
-            facet_cell,
-            facet_index,
             star_offsets,
             star_cells,
             edge_offsets,
             edge_targets,
         }
-    }
-
-    /// Number of facets (each shared facet counted once).
-    pub fn num_facets(&self) -> usize {
-        self.facet_cell.len()
     }
 
     /// Number of edges.
@@ -177,25 +147,15 @@ impl Complex {
     }
 }
 
-/// The index `j` with `neighbors[n][j] == c`.
-fn mirror_index(t: &Triangulation, c: u32, n: u32) -> usize {
-    let nb = &t.neighbors[n as usize];
-    // A valid triangulation always has the back link; fall back to 0 rather than panic, the
-    // invariant checker reports a broken adjacency.
-    nb.iter().position(|&x| x == c).unwrap_or(0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::triangulation::fixtures::two_tets;
 
     #[test]
-    fn shared_facet_gets_one_id() {
+    fn edges_and_stars_of_two_glued_tets() {
         let t = two_tets([1.0, 1.0]);
         let k = Complex::new(&t);
-        assert_eq!(k.num_facets(), 7);
-        assert_eq!(k.cell_facets[0][0], k.cell_facets[1][0]);
         // 5 vertices: edges 0-1,0-2,0-3,1-2,1-3,2-3,1-4,2-4,3-4
         assert_eq!(k.num_edges(), 9);
         assert!(k.edge_id(0, 4).is_none());
