@@ -17,7 +17,7 @@ use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
 use rayon::prelude::*;
 
 use crate::boundary::boundary_faces;
-use crate::triangulation::complex::CELL_EDGES;
+use crate::triangulation::complex::{edge_key, EdgeMap, CELL_EDGES};
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
 /// What a valid crown must satisfy beyond being a closed 2-manifold that covers every point.
@@ -190,8 +190,8 @@ struct Sweep<'a> {
     t: &'a Triangulation,
     complex: &'a Complex,
     interior: Vec<bool>,
-    /// Boundary faces on each edge.
-    edge_faces: Vec<u32>,
+    /// Boundary faces on each edge that has any.
+    edge_faces: EdgeMap<u32>,
     open_edges: usize,
     nonmanifold_edges: usize,
     /// Interior cells around each vertex.
@@ -215,7 +215,7 @@ impl<'a> Sweep<'a> {
             t,
             complex,
             interior: vec![false; t.num_cells()],
-            edge_faces: vec![0; complex.num_edges()],
+            edge_faces: EdgeMap::default(),
             open_edges: 0,
             nonmanifold_edges: 0,
             interior_star: vec![0; nv],
@@ -253,13 +253,14 @@ impl<'a> Sweep<'a> {
             if delta == 0 {
                 continue;
             }
-            let Some(e) = self.complex.edge_id(cell[j], cell[k]) else {
-                continue;
-            };
-            let count = &mut self.edge_faces[e as usize];
-            let before = *count;
-            *count = (before as i32 + delta) as u32;
-            let after = *count;
+            let key = edge_key(cell[j], cell[k]);
+            let before = self.edge_faces.get(&key).copied().unwrap_or(0);
+            let after = (before as i32 + delta) as u32;
+            if after == 0 {
+                self.edge_faces.remove(&key);
+            } else {
+                self.edge_faces.insert(key, after);
+            }
             self.open_edges = self.open_edges + (after % 2) as usize - (before % 2) as usize;
             self.nonmanifold_edges =
                 self.nonmanifold_edges + usize::from(after > 2) - usize::from(before > 2);
@@ -302,16 +303,17 @@ impl<'a> Sweep<'a> {
             .sum();
         let faces = boundary_faces(t, interior);
         let mut on_boundary = Vec::with_capacity(3 * faces.len());
+        s.edge_faces.reserve(2 * faces.len());
         for tri in &faces {
             for k in 0..3 {
-                if let Some(e) = complex.edge_id(tri[k], tri[(k + 1) % 3]) {
-                    s.edge_faces[e as usize] += 1;
-                }
+                *s.edge_faces
+                    .entry(edge_key(tri[k], tri[(k + 1) % 3]))
+                    .or_default() += 1;
                 on_boundary.push(tri[k]);
             }
         }
-        s.open_edges = s.edge_faces.iter().filter(|&&n| n % 2 == 1).count();
-        s.nonmanifold_edges = s.edge_faces.iter().filter(|&&n| n > 2).count();
+        s.open_edges = s.edge_faces.values().filter(|&&n| n % 2 == 1).count();
+        s.nonmanifold_edges = s.edge_faces.values().filter(|&&n| n > 2).count();
         on_boundary.par_sort_unstable();
         on_boundary.dedup();
         let bad: Vec<u32> = on_boundary

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::boundary::boundary_faces;
+use crate::triangulation::complex::{edge_ends, edge_key};
 use crate::triangulation::{Complex, Triangulation};
 
 /// At most this many defects of each kind are named in a report.
@@ -176,16 +177,14 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
     // Boundary faces; then one record per (face, edge), grouped by edge id.
     let faces = boundary_faces(t, interior);
     report.faces = faces.len();
-    // (edge id, face index, +1 if the face runs from the smaller vertex id to the larger)
-    let mut sides: Vec<(u32, u32, i32)> = faces
+    // (edge key, face index, +1 if the face runs from the smaller vertex id to the larger)
+    let mut sides: Vec<(u64, u32, i32)> = faces
         .par_iter()
         .enumerate()
         .flat_map_iter(|(fi, tri)| {
             (0..3).map(move |k| {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                // Every facet edge is an edge of the triangulation.
-                let e = complex.edge_id(a, b).unwrap_or(u32::MAX);
-                (e, fi as u32, if a < b { 1 } else { -1 })
+                (edge_key(a, b), fi as u32, if a < b { 1 } else { -1 })
             })
         })
         .collect();
@@ -213,11 +212,8 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
         }
         let n = group.len() as u32;
         let direction: i32 = group.iter().map(|x| x.2).sum();
-        let tri = faces[first as usize];
-        let k = (0..3)
-            .find(|&k| complex.edge_id(tri[k], tri[(k + 1) % 3]) == Some(group[0].0))
-            .unwrap_or(0);
-        let points = name_edge(tri[k], tri[(k + 1) % 3]);
+        let [a, b] = edge_ends(group[0].0);
+        let points = name_edge(a, b);
         if n % 2 == 1 {
             report.open_edges += 1;
             push(&mut report, 0, Defect::OpenEdge { points });

@@ -1,11 +1,8 @@
-//! The combinatorial index over a triangulation that the later stages share: one id per edge, and
-//! the star (incident cells) of every vertex. (Facets need no ids: a boundary face is found from
-//! its interior cell, and each facet is enumerated once from its lower-id cell.)
-//!
-//! Built once per triangulation in O(cells) time and memory, with u32 ids and flat arrays, so the
-//! classification, the boundary, the manifold test and the alpha sweep never hash a face or an edge.
-
-use rayon::prelude::*;
+//! The combinatorial index over a triangulation that the later stages share: the star (incident
+//! cells) of every vertex, in CSR form, built in O(cells). Facets need no ids: a boundary face is
+//! found from its interior cell, and each facet is enumerated once from its lower-id cell. Edges
+//! need no ids either: the few that carry boundary faces are counted in an [`EdgeMap`] keyed by
+//! [`edge_key`].
 
 use super::Triangulation;
 
@@ -24,22 +21,17 @@ pub fn outward_facet(cell: &[u32; 4], i: usize) -> [u32; 3] {
     [cell[t[0]], cell[t[2]], cell[t[1]]]
 }
 
-/// Edge ids and vertex stars over a [`Triangulation`].
+/// The vertex stars of a [`Triangulation`].
 #[derive(Debug, Clone, Default)]
 pub struct Complex {
     /// CSR offsets into `star_cells`, one per vertex plus one.
     pub star_offsets: Vec<u32>,
     /// The cells incident to each vertex, ascending.
     pub star_cells: Vec<u32>,
-    /// CSR offsets into `edge_targets`, one per vertex plus one: the edge id of `(u, v)`, `u < v`, is
-    /// `edge_offsets[u]` plus the position of `v` in `u`'s slice.
-    pub edge_offsets: Vec<u32>,
-    /// For every vertex `u`, its neighbours `v > u`, ascending.
-    pub edge_targets: Vec<u32>,
 }
 
 impl Complex {
-    /// Index `t`'s edges and vertex stars.
+    /// Index `t`'s vertex stars.
     pub fn new(t: &Triangulation) -> Complex {
         let nc = t.cells.len();
         let nv = t.num_vertices();
@@ -63,56 +55,10 @@ impl Complex {
             }
         }
 
-        // Edges: each vertex's higher neighbours, sorted, in parallel over blocks of vertices.
-        const BLOCK: usize = 4096;
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nv.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
-                let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(nv));
-                let mut counts = Vec::with_capacity(hi - lo);
-                let mut targets = Vec::with_capacity(7 * (hi - lo));
-                let mut scratch = Vec::new();
-                for u in lo..hi {
-                    scratch.clear();
-                    let star = &star_cells[star_offsets[u] as usize..star_offsets[u + 1] as usize];
-                    for &c in star {
-                        for &w in &t.cells[c as usize] {
-                            if w as usize > u {
-                                scratch.push(w);
-                            }
-                        }
-                    }
-                    scratch.sort_unstable();
-                    scratch.dedup();
-                    targets.extend_from_slice(&scratch);
-                    counts.push(scratch.len() as u32);
-                }
-                (counts, targets)
-            })
-            .collect();
-        let total: usize = blocks.iter().map(|(_, t)| t.len()).sum();
-        let mut edge_offsets = Vec::with_capacity(nv + 1);
-        let mut edge_targets = Vec::with_capacity(total);
-        edge_offsets.push(0u32);
-        for (counts, targets) in blocks {
-            for n in counts {
-                let last = *edge_offsets.last().unwrap_or(&0);
-                edge_offsets.push(last + n);
-            }
-            edge_targets.extend_from_slice(&targets);
-        }
-
         Complex {
             star_offsets,
             star_cells,
-            edge_offsets,
-            edge_targets,
         }
-    }
-
-    /// Number of edges.
-    pub fn num_edges(&self) -> usize {
-        self.edge_targets.len()
     }
 
     /// The cells incident to vertex `v`.
@@ -121,31 +67,44 @@ impl Complex {
         let v = v as usize;
         &self.star_cells[self.star_offsets[v] as usize..self.star_offsets[v + 1] as usize]
     }
+}
 
-    /// The id of the edge between vertices `a` and `b`, if the triangulation has it.
-    #[inline]
-    pub fn edge_id(&self, a: u32, b: u32) -> Option<u32> {
-        let (u, v) = if a < b { (a, b) } else { (b, a) };
-        let lo = self.edge_offsets[u as usize] as usize;
-        let hi = self.edge_offsets[u as usize + 1] as usize;
-        self.edge_targets[lo..hi]
-            .binary_search(&v)
-            .ok()
-            .map(|k| (lo + k) as u32)
+/// An undirected edge as one 64-bit key: the smaller vertex id in the high half.
+#[inline]
+pub fn edge_key(a: u32, b: u32) -> u64 {
+    let (u, v) = if a < b { (a, b) } else { (b, a) };
+    (u64::from(u) << 32) | u64::from(v)
+}
+
+/// The two vertex ids of an [`edge_key`], smaller first.
+#[inline]
+pub fn edge_ends(key: u64) -> [u32; 2] {
+    [(key >> 32) as u32, key as u32]
+}
+
+/// A hasher for [`edge_key`]s: one multiply-xorshift, enough to spread vertex ids.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct EdgeKeyHasher(u64);
+
+impl std::hash::Hasher for EdgeKeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
     }
-
-    /// The two endpoints of every edge id, smaller first (built on demand; O(edges)).
-    pub fn edge_endpoints(&self) -> Vec<[u32; 2]> {
-        let mut out = Vec::with_capacity(self.num_edges());
-        for u in 0..self.edge_offsets.len().saturating_sub(1) {
-            let (lo, hi) = (self.edge_offsets[u], self.edge_offsets[u + 1]);
-            for k in lo..hi {
-                out.push([u as u32, self.edge_targets[k as usize]]);
-            }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(self.0 ^ u64::from(b));
         }
-        out
+    }
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        let z = (x ^ (x >> 31)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        self.0 = z ^ (z >> 29);
     }
 }
+
+/// A map keyed by [`edge_key`].
+pub type EdgeMap<V> =
+    std::collections::HashMap<u64, V, std::hash::BuildHasherDefault<EdgeKeyHasher>>;
 
 #[cfg(test)]
 mod tests {
@@ -153,19 +112,23 @@ mod tests {
     use crate::triangulation::fixtures::two_tets;
 
     #[test]
-    fn edges_and_stars_of_two_glued_tets() {
+    fn stars_of_two_glued_tets_and_edge_keys() {
         let t = two_tets([1.0, 1.0]);
         let k = Complex::new(&t);
-        // 5 vertices: edges 0-1,0-2,0-3,1-2,1-3,2-3,1-4,2-4,3-4
-        assert_eq!(k.num_edges(), 9);
-        assert!(k.edge_id(0, 4).is_none());
-        assert_eq!(k.edge_id(3, 1), k.edge_id(1, 3));
         assert_eq!(k.star(1), &[0, 1]);
         assert_eq!(k.star(4), &[1]);
-        let ends = k.edge_endpoints();
-        for (e, [a, b]) in ends.iter().enumerate() {
-            assert_eq!(k.edge_id(*a, *b), Some(e as u32));
+        assert_eq!(k.star(0), &[0]);
+        assert_eq!(edge_key(3, 1), edge_key(1, 3));
+        assert_ne!(edge_key(1, 3), edge_key(1, 4));
+        assert_eq!(edge_ends(edge_key(7, 2)), [2, 7]);
+        let mut m: EdgeMap<u32> = EdgeMap::default();
+        for a in 0..100u32 {
+            for b in a + 1..100 {
+                *m.entry(edge_key(b, a)).or_default() += 1;
+            }
         }
+        assert_eq!(m.len(), 4950);
+        assert!(m.values().all(|&n| n == 1));
     }
 
     #[test]
