@@ -3,8 +3,9 @@
 //!
 //! CGAL is header-only and ships no pkg-config file, so its headers are found by looking for
 //! `CGAL/Delaunay_triangulation_3.h` (in `CGAL_INCLUDE_DIR` if set, else the usual system prefixes);
-//! GMP and MPFR, which its exact predicates use, are found through pkg-config. When something is
-//! missing the build stops with a message saying what to install.
+//! GMP and MPFR, which its exact predicates use, and TBB (oneTBB), which its parallel triangulation
+//! uses, are found through pkg-config. When something is missing the build stops with a message
+//! saying what to install.
 
 use std::env;
 use std::path::{Path, PathBuf};
@@ -28,6 +29,9 @@ fn main() {
     let cgal_include = find_cgal().unwrap_or_else(|message| fail(&message));
     let gmp = probe("gmp", "libgmp-dev");
     let mpfr = probe("mpfr", "libmpfr-dev");
+    let tbb = probe("tbb", "libtbb-dev");
+    // CGAL's concurrent containers allocate with TBB's scalable allocator, which tbb.pc omits.
+    println!("cargo:rustc-link-lib=tbbmalloc");
 
     let mut build = cxx_build::bridge(BRIDGE);
     build
@@ -42,11 +46,13 @@ fn main() {
         .debug(false)
         // CGAL and Boost headers are noisy under -Wall -Wextra.
         .warnings(false)
-        .flag_if_supported("-Wno-deprecated-declarations");
+        .flag_if_supported("-Wno-deprecated-declarations")
+        // Compiles CGAL's Parallel_tag code paths (the parallel triangulation).
+        .define("CGAL_LINKED_WITH_TBB", None);
     if let Some(dir) = cgal_include {
         build.include(dir);
     }
-    for lib in [&gmp, &mpfr] {
+    for lib in [&gmp, &mpfr, &tbb] {
         for dir in &lib.include_paths {
             if !is_system_prefix(dir) {
                 build.include(dir);

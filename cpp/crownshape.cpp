@@ -7,6 +7,12 @@
 // each distinct point is inserted, so every vertex's info is the smallest input index on it and every
 // duplicate maps to its first occurrence's vertex. The triangulation is the same: CGAL's symbolic
 // perturbation makes it a function of the point set, not of the insertion order or multiplicity.
+//
+// With more than one thread the points go into CGAL's parallel triangulation (TBB, a Parallel_tag
+// data structure and a Spatial_lock_grid_3 over the bounding box; without the lock grid CGAL would
+// insert sequentially, silently). Its cells and vertices come out in an order that depends on the
+// thread schedule, so the export is canonical (`export_canonical`): the same triangulation gives the
+// same arrays, bit for bit, for any thread count.
 
 #include "crownshape/cpp/crownshape.h"
 
@@ -15,18 +21,27 @@
 #include <CGAL/Alpha_shape_vertex_base_3.h>
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Spatial_lock_grid_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <iterator>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -43,11 +58,20 @@ using Index = std::uint32_t;
 constexpr Index kNone = std::numeric_limits<Index>::max();
 
 // For `triangulate`: the vertex info first holds the input index (set by the range insertion), then
-// the vertex id; the cell info holds the cell id, so no hashing is needed to number neighbours.
+// the vertex id; the cell info holds the cell's id in CGAL's iteration order, so no hashing is
+// needed to number neighbours.
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<Index, K>;
 using Cb = CGAL::Triangulation_cell_base_with_info_3<Index, K,
                                                      CGAL::Delaunay_triangulation_cell_base_3<K>>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<Vb, Cb>>;
+
+// The same over TBB: a concurrent data structure and a grid of locks over the bounding box.
+using LockGrid = CGAL::Spatial_lock_grid_3<CGAL::Tag_priority_blocking>;
+using ParallelDelaunay =
+    CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>,
+                                   CGAL::Default, LockGrid>;
+// Lock cells per axis of the bounding box, CGAL's own default (Mesh_3 and its examples).
+constexpr int kLockGridCellsPerAxis = 50;
 
 // For the alpha-shape oracle: the alpha-shape bases layered over the same info vertex base.
 using AlphaVb = CGAL::Alpha_shape_vertex_base_3<K, Vb>;
@@ -55,8 +79,28 @@ using AlphaCb = CGAL::Alpha_shape_cell_base_3<K>;
 using AlphaDelaunay =
     CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<AlphaVb, AlphaCb>>;
 using AlphaShape = CGAL::Alpha_shape_3<AlphaDelaunay>;
+// The oracle compares alpha values exactly (lazy exact numbers), so its classification is the
+// true one, independent of the order in which a cell's radius would be computed in doubles.
+using ExactAlphaVb = CGAL::Alpha_shape_vertex_base_3<K, Vb, CGAL::Tag_true>;
+using ExactAlphaCb =
+    CGAL::Alpha_shape_cell_base_3<K, CGAL::Delaunay_triangulation_cell_base_3<K>, CGAL::Tag_true>;
+using ExactAlphaDelaunay = CGAL::Delaunay_triangulation_3<
+    K, CGAL::Triangulation_data_structure_3<ExactAlphaVb, ExactAlphaCb>>;
+using ExactAlphaShape = CGAL::Alpha_shape_3<ExactAlphaDelaunay, CGAL::Tag_true>;
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
 
 using IndexedPoints = std::vector<std::pair<Point, Index>>;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Frees a vector's memory now (clear() keeps the capacity).
+template <class T>
+void release(std::vector<T>& v) {
+  std::vector<T>().swap(v);
+}
 
 // Checks the interleaved coordinates and pairs every point with its input index.
 IndexedPoints read_points(rust::Slice<const double> xyz) {
@@ -103,20 +147,171 @@ std::vector<Index> first_occurrences(const IndexedPoints& points) {
   return first_of;
 }
 
-// Inserts the first occurrence of every distinct point as one range of (point, input index) pairs,
-// so every vertex's info is the first input index on it and CGAL merges nothing.
-template <class Dt>
-void insert_distinct(Dt& dt, IndexedPoints& points, const std::vector<Index>& first_of) {
+// Keeps the first occurrence of every distinct point, in input order, and frees the rest.
+void keep_distinct(IndexedPoints& points, const std::vector<Index>& first_of) {
   std::size_t kept = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (first_of[i] == i) points[kept++] = points[i];
   }
   points.resize(kept);
+  points.shrink_to_fit();
+}
+
+// Inserts `points` (distinct, see `keep_distinct`) as one range of (point, input index) pairs, so
+// every vertex's info is the first input index on it and CGAL merges nothing.
+template <class Dt>
+void insert_all(Dt& dt, const IndexedPoints& points) {
   dt.insert(points.begin(), points.end());
-  if (dt.number_of_vertices() != kept) {
+  if (dt.number_of_vertices() != points.size()) {
     throw std::runtime_error("CGAL kept " + std::to_string(dt.number_of_vertices()) + " of " +
-                             std::to_string(kept) + " distinct points");
+                             std::to_string(points.size()) + " distinct points");
   }
+}
+
+template <class Dt>
+void insert_distinct(Dt& dt, IndexedPoints& points, const std::vector<Index>& first_of) {
+  keep_distinct(points, first_of);
+  insert_all(dt, points);
+}
+
+// The bounding box the parallel triangulation's lock grid covers.
+template <class Range>
+CGAL::Bbox_3 bounding_box(const Range& points) {
+  CGAL::Bbox_3 box;
+  for (const auto& p : points) box += p.first.bbox();
+  return box;
+}
+
+// Runs `f` in a TBB arena of `threads` threads. The global_control lets TBB start that many workers
+// even beyond the core count (its default); concurrent calls share the smallest active cap.
+template <class F>
+void run_with_threads(std::uint32_t threads, F&& f) {
+  const tbb::global_control cap(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(static_cast<int>(threads));
+  arena.execute(std::forward<F>(f));
+}
+
+// An even permutation of a cell's vertices (and, with them, its neighbours) that puts the smallest
+// vertex id first and the smallest of the other three second. Even, so the cell stays positively
+// oriented; unique, because the last two places are then fixed by the parity.
+void canonical_order(std::array<Index, 4>& v, std::array<Index, 4>& nb) {
+  // Double transpositions taking position m to the front.
+  static constexpr int kToFront[4][4] = {{0, 1, 2, 3}, {1, 0, 3, 2}, {2, 3, 0, 1}, {3, 2, 1, 0}};
+  const auto apply = [&](const int* p) {
+    const std::array<Index, 4> v0 = v, nb0 = nb;
+    for (int k = 0; k < 4; ++k) {
+      v[k] = v0[p[k]];
+      nb[k] = nb0[p[k]];
+    }
+  };
+  const int m = static_cast<int>(std::min_element(v.begin(), v.end()) - v.begin());
+  if (m != 0) apply(kToFront[m]);
+  // 3-cycles of the last three places taking place 2 or 3 to place 1.
+  static constexpr int kRotate[2][4] = {{0, 2, 3, 1}, {0, 3, 1, 2}};
+  const int m2 = static_cast<int>(std::min_element(v.begin() + 1, v.end()) - v.begin());
+  if (m2 != 1) apply(kRotate[m2 - 2]);
+}
+
+// Runs body(begin, end) over [0, n): in parallel chunks inside a TBB arena when threads > 1.
+template <class F>
+void for_range(std::uint32_t threads, std::size_t n, const F& body) {
+  if (threads <= 1) {
+    body(std::size_t{0}, n);
+    return;
+  }
+  run_with_threads(threads, [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n),
+                      [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+  });
+}
+
+// Takes `dt` (whose vertex infos are input indices) into `out` in canonical form and destroys it:
+// - vertex ids ascend with the first input index on the vertex (`point_of_vertex` is sorted);
+// - each cell's vertices are in `canonical_order`, its neighbours permuted with them;
+// - `out.order` sorts the cells by their (canonical) vertex tuple.
+// None of this depends on the order in which CGAL created or iterates its cells. `export_into`
+// then writes the arrays in that order, renumbering the neighbours and computing the radii.
+template <class Dt>
+void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std::uint32_t threads,
+                       TriangulationExport& out) {
+  const std::size_t n = first_of.size();
+  out.threads = threads;
+  out.dimension_ = dt->dimension();
+
+  // Vertices: the k-th first occurrence in input order is vertex k.
+  out.vertex_of_point.reserve(n);
+  out.point_of_vertex.reserve(dt->number_of_vertices());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (first_of[i] == i) {
+      out.vertex_of_point.push_back(static_cast<Index>(out.point_of_vertex.size()));
+      out.point_of_vertex.push_back(static_cast<Index>(i));
+    } else {
+      out.vertex_of_point.push_back(out.vertex_of_point[first_of[i]]);  // first_of[i] < i
+    }
+  }
+  release(first_of);
+  if (out.point_of_vertex.size() != dt->number_of_vertices()) {
+    throw std::runtime_error("CGAL has " + std::to_string(dt->number_of_vertices()) +
+                             " vertices for " + std::to_string(out.point_of_vertex.size()) +
+                             " distinct points");
+  }
+  // Lower-dimensional input has no finite cells; the Rust side turns this into an error.
+  if (out.dimension_ < 3) return;
+
+  const std::size_t nv = out.point_of_vertex.size();
+  const std::size_t nc = dt->number_of_finite_cells();
+  if (nc >= static_cast<std::size_t>(kNone)) {
+    throw std::runtime_error("too many cells for 32-bit ids: " + std::to_string(nc));
+  }
+  for (auto v : dt->finite_vertex_handles()) v->info() = out.vertex_of_point[v->info()];
+
+  // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
+  out.cells.resize(nc);
+  out.neighbors.resize(nc);
+  const auto take = [&](typename Dt::Cell_handle c) {
+    std::array<Index, 4> v, nb;
+    for (int i = 0; i < 4; ++i) {
+      v[i] = c->vertex(i)->info();
+      const auto other = c->neighbor(i);
+      nb[i] = dt->is_infinite(other) ? kNone : other->info();
+    }
+    canonical_order(v, nb);
+    out.cells[c->info()] = v;
+    out.neighbors[c->info()] = nb;
+  };
+  if (threads <= 1) {
+    Index id = 0;
+    for (auto c : dt->finite_cell_handles()) c->info() = id++;
+    for (auto c : dt->finite_cell_handles()) take(c);
+  } else {
+    std::vector<typename Dt::Cell_handle> handles;
+    handles.reserve(nc);
+    for (auto c : dt->finite_cell_handles()) {
+      c->info() = static_cast<Index>(handles.size());
+      handles.push_back(c);
+    }
+    for_range(threads, nc, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) take(handles[k]);
+    });
+  }
+  dt.reset();  // the largest structure by far: free it before the output arrays grow
+
+  // Cells sorted by vertex tuple: a counting sort on the smallest vertex, then each bucket (six or
+  // seven cells on average) sorted on the rest. order[new id] = CGAL id.
+  std::vector<Index> start(nv + 1, 0);
+  for (const auto& v : out.cells) ++start[v[0] + 1];
+  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  out.order.resize(nc);
+  {
+    std::vector<Index> next(start.begin(), start.end() - 1);
+    for (std::size_t c = 0; c < nc; ++c) out.order[next[out.cells[c][0]]++] = static_cast<Index>(c);
+  }
+  for_range(threads, nv, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      std::sort(out.order.begin() + start[v], out.order.begin() + start[v + 1],
+                [&](Index a, Index b) { return out.cells[a] < out.cells[b]; });
+    }
+  });
 }
 
 void require_3d(int dimension, std::size_t vertices) {
@@ -129,82 +324,115 @@ void require_3d(int dimension, std::size_t vertices) {
 
 }  // namespace
 
-CgalTriangulation triangulate(rust::Slice<const double> xyz) {
+std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
+                                                 std::uint32_t threads) {
+  auto out = std::make_unique<TriangulationExport>();
   IndexedPoints points = read_points(xyz);
-  const std::size_t n = points.size();
-  const std::vector<Index> first_of = first_occurrences(points);
+  std::vector<Index> first_of = first_occurrences(points);
+  keep_distinct(points, first_of);
 
-  Delaunay dt;
-  insert_distinct(dt, points, first_of);
-  IndexedPoints().swap(points);  // CGAL has its own copy; free ours before the cell arrays grow
-
-  CgalTriangulation out;
-  out.dimension = dt.dimension();
-
-  // Vertices: ids in CGAL's finite-vertex order. The info turns from the input index into the id.
-  {
-    std::vector<Index> vertex_of_first(n, kNone);
-    out.point_of_vertex.reserve(dt.number_of_vertices());
-    Index id = 0;
-    for (auto v : dt.finite_vertex_handles()) {
-      out.point_of_vertex.push_back(v->info());
-      vertex_of_first[v->info()] = id;
-      v->info() = id++;
-    }
-    out.vertex_of_point.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) out.vertex_of_point.push_back(vertex_of_first[first_of[i]]);
+  if (threads <= 1) {
+    auto dt = std::make_unique<Delaunay>();
+    insert_all(*dt, points);
+    release(points);  // CGAL has its own copy; free ours before the cell arrays grow
+    extract_canonical(std::move(dt), std::move(first_of), 1, *out);
+    return out;
   }
-
-  // Lower-dimensional input has no finite cells; the Rust side turns this into an error.
-  if (out.dimension < 3) return out;
-
-  // Cells: ids in CGAL's finite-cell order, stored in the cell info.
-  const std::size_t nc = dt.number_of_finite_cells();
-  if (nc >= static_cast<std::size_t>(kNone)) {
-    throw std::runtime_error("too many cells for 32-bit ids: " + std::to_string(nc));
-  }
-  Index id = 0;
-  for (auto c : dt.finite_cell_handles()) c->info() = id++;
-
-  out.cells.reserve(4 * nc);
-  out.neighbors.reserve(4 * nc);
-  out.sq_circumradius.reserve(nc);
-  for (auto c : dt.finite_cell_handles()) {
-    for (int i = 0; i < 4; ++i) out.cells.push_back(c->vertex(i)->info());
-    for (int i = 0; i < 4; ++i) {
-      const auto nb = c->neighbor(i);
-      out.neighbors.push_back(dt.is_infinite(nb) ? kNone : nb->info());
-    }
-    // The kernel's double construction. For a nearly flat cell (four points of a decimal grid on
-    // one plane, only non-coplanar after rounding to binary) its determinant can round to zero: the
-    // result is then +inf, the true radius being astronomically large; 0/0 (NaN) is reported as
-    // +inf too, so radii always compare.
-    const double r = CGAL::squared_radius(c->vertex(0)->point(), c->vertex(1)->point(),
-                                          c->vertex(2)->point(), c->vertex(3)->point());
-    out.sq_circumradius.push_back(std::isnan(r) ? std::numeric_limits<double>::infinity() : r);
-  }
+  // The lock grid must outlive every use of the triangulation, its destruction included.
+  LockGrid locks(bounding_box(points), kLockGridCellsPerAxis);
+  auto dt = std::make_unique<ParallelDelaunay>(&locks);
+  run_with_threads(threads, [&] { insert_all(*dt, points); });
+  release(points);
+  extract_canonical(std::move(dt), std::move(first_of), threads, *out);
   return out;
+}
+
+// The squared circumradius of a cell, accurate whatever its shape. The kernel's double
+// construction is accurate to a few ulps for a well-shaped cell, but for a nearly flat one (four
+// points of a decimal grid on one plane, non-coplanar only after rounding to binary) its
+// determinant loses every digit: the result then depends on the vertex order, can be +inf or NaN,
+// and disagrees with the exact value by any amount. Such cells (volume tiny against the product of
+// their edge lengths) are recomputed with exact arithmetic and rounded to double.
+double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2, const Point& p3) {
+  const double ax = p1.x() - p0.x(), ay = p1.y() - p0.y(), az = p1.z() - p0.z();
+  const double bx = p2.x() - p0.x(), by = p2.y() - p0.y(), bz = p2.z() - p0.z();
+  const double cx = p3.x() - p0.x(), cy = p3.y() - p0.y(), cz = p3.z() - p0.z();
+  const double det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+  const double scale = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz) *
+                                 (cx * cx + cy * cy + cz * cz));
+  // |det| / scale is the cell's volume against the box of its edges; below 1e-6 the double
+  // determinant may have lost more than ten of its sixteen digits.
+  if (std::isfinite(scale) && std::abs(det) > 1e-6 * scale) {
+    const double r = CGAL::squared_radius(p0, p1, p2, p3);
+    if (std::isfinite(r)) return r;
+  }
+  const auto e = [](const Point& p) { return EK::Point_3(p.x(), p.y(), p.z()); };
+  const EK::FT r = CGAL::squared_radius(e(p0), e(p1), e(p2), e(p3));
+  const double d = CGAL::to_double(CGAL::exact(r));
+  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+}
+
+void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
+                 rust::Slice<std::uint32_t> vertex_of_point,
+                 rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
+                 rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius) {
+  const std::size_t nc = t.order.size();
+  if (vertex_of_point.size() != t.vertex_of_point.size() ||
+      point_of_vertex.size() != t.point_of_vertex.size() || cells.size() != 4 * nc ||
+      neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
+    throw std::runtime_error("export_into: the output arrays do not have the triangulation's sizes");
+  }
+  std::copy(t.vertex_of_point.begin(), t.vertex_of_point.end(), vertex_of_point.begin());
+  release(t.vertex_of_point);
+
+  const auto point = [&](Index v) {
+    const std::size_t i = 3 * static_cast<std::size_t>(t.point_of_vertex[v]);
+    return Point(xyz[i], xyz[i + 1], xyz[i + 2]);
+  };
+  for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::array<Index, 4>& v = t.cells[t.order[k]];
+      std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
+      // From the canonical vertex order, so a radius never depends on the thread count.
+      sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+    }
+  });
+  release(t.cells);
+  std::copy(t.point_of_vertex.begin(), t.point_of_vertex.end(), point_of_vertex.begin());
+  release(t.point_of_vertex);
+
+  // Neighbours renumbered: the new id of CGAL's cell c is its place in `order`.
+  std::vector<Index> new_id(nc);
+  for (std::size_t k = 0; k < nc; ++k) new_id[t.order[k]] = static_cast<Index>(k);
+  for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::array<Index, 4>& nb = t.neighbors[t.order[k]];
+      for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
+    }
+  });
+  release(t.neighbors);
+  release(t.order);
 }
 
 rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz,
                                                      double sq_alpha) {
   IndexedPoints points = read_points(xyz);
 
-  AlphaDelaunay dt;
+  ExactAlphaDelaunay dt;
   insert_distinct(dt, points, first_occurrences(points));
   require_3d(dt.dimension(), dt.number_of_vertices());
 
   // The alpha shape takes the triangulation over (dt is left empty).
-  const AlphaShape shape(dt, sq_alpha, AlphaShape::REGULARIZED);
-  std::vector<AlphaShape::Facet> facets;
-  shape.get_alpha_shape_facets(std::back_inserter(facets), AlphaShape::REGULAR);
+  const ExactAlphaShape shape(dt, sq_alpha, ExactAlphaShape::REGULARIZED);
+  std::vector<ExactAlphaShape::Facet> facets;
+  shape.get_alpha_shape_facets(std::back_inserter(facets), ExactAlphaShape::REGULAR);
 
   std::vector<std::array<Index, 3>> triples;
   triples.reserve(facets.size());
   for (const auto& [cell, i] : facets) {
     std::array<Index, 3> t{};
     for (int k = 0; k < 3; ++k) {
-      const auto v = cell->vertex(AlphaShape::vertex_triple_index(i, k));
+      const auto v = cell->vertex(ExactAlphaShape::vertex_triple_index(i, k));
       if (shape.is_infinite(v)) throw std::runtime_error("a regular facet has the infinite vertex");
       t[k] = v->info();  // the first input index on the vertex
     }
@@ -221,18 +449,55 @@ rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xy
   return out;
 }
 
-double alpha_shape_optimal(rust::Slice<const double> xyz) {
+double bench_delaunay(rust::Slice<const double> xyz, std::uint32_t threads) {
+  const IndexedPoints indexed = read_points(xyz);
+  std::vector<Point> points;
+  points.reserve(indexed.size());
+  for (const auto& p : indexed) points.push_back(p.first);
+
+  double seconds = 0;
+  if (threads <= 1) {
+    Delaunay dt;
+    const auto start = Clock::now();
+    dt.insert(points.begin(), points.end());
+    seconds = seconds_since(start);
+  } else {
+    LockGrid locks(bounding_box(indexed), kLockGridCellsPerAxis);
+    ParallelDelaunay dt(&locks);
+    run_with_threads(threads, [&] {
+      const auto start = Clock::now();
+      dt.insert(points.begin(), points.end());
+      seconds = seconds_since(start);
+    });
+  }
+  return seconds;
+}
+
+AlphaShapeBench bench_alpha_shape(rust::Slice<const double> xyz) {
   IndexedPoints points = read_points(xyz);
+  keep_distinct(points, first_occurrences(points));
+
+  AlphaShapeBench bench{};
+  auto start = Clock::now();
   AlphaDelaunay dt;
-  insert_distinct(dt, points, first_occurrences(points));
+  insert_all(dt, points);
+  bench.triangulation_s = seconds_since(start);
   require_3d(dt.dimension(), dt.number_of_vertices());
 
+  // The alpha shape takes the triangulation over (dt is left empty).
+  start = Clock::now();
   const AlphaShape shape(dt, 0, AlphaShape::REGULARIZED);
+  bench.alpha_shape_s = seconds_since(start);
+
+  start = Clock::now();
   const auto optimal = shape.find_optimal_alpha(1);
+  bench.optimal_alpha_s = seconds_since(start);
   if (optimal == shape.alpha_end()) {
     throw std::runtime_error("CGAL found no alpha giving one solid component");
   }
-  return *optimal;
+  bench.optimal_sq_alpha = *optimal;
+  bench.seconds = bench.triangulation_s + bench.alpha_shape_s + bench.optimal_alpha_s;
+  return bench;
 }
 
 }  // namespace crownshape

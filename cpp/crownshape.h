@@ -1,12 +1,16 @@
 // The C++ side of the CGAL bridge (`src/triangulation/cgal.rs`).
 //
-// This header hides CGAL: it names only cxx's types and the shared struct, so the cxx-generated shim
-// compiles in a second and only `crownshape.cpp` pays CGAL's compile time. Every function builds its
-// CGAL triangulation as a local, copies the result into Rust-owned vectors and frees it before
+// This header hides CGAL: it names only cxx's types and the shared structs, so the cxx-generated
+// shim compiles in a second and only `crownshape.cpp` pays CGAL's compile time. Every function builds
+// its CGAL triangulation as a local, copies the result into Rust-owned vectors and frees it before
 // returning; failures are thrown as `std::exception`s, which cxx hands to Rust as `Err`.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 #include "rust/cxx.h"
 
@@ -14,20 +18,51 @@ namespace crownshape {
 
 // Defined by the cxx-generated header below; declared first so that this header also works when the
 // generated header is the one included first (it includes this one at its top).
-struct CgalTriangulation;
+struct AlphaShapeBench;
 
-// The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values).
-// See `CgalTriangulation` in cgal.rs for the layout of the result.
-CgalTriangulation triangulate(rust::Slice<const double> xyz);
+// A triangulation taken out of CGAL (which is freed by then) in canonical form, waiting for
+// `export_into` to write it into arrays the Rust side allocated. Plain vectors: no CGAL type here.
+class TriangulationExport {
+ public:
+  std::int32_t dimension() const { return dimension_; }
+  std::size_t num_vertices() const { return point_of_vertex.size(); }
+  std::size_t num_cells() const { return order.size(); }
+
+  std::int32_t dimension_ = 0;
+  std::uint32_t threads = 1;  // for export_into's parallel loops
+  std::vector<std::uint32_t> vertex_of_point, point_of_vertex;
+  // In CGAL's cell order: each cell's vertices in canonical order, its neighbours in CGAL's ids.
+  std::vector<std::array<std::uint32_t, 4>> cells, neighbors;
+  // order[k] is the CGAL id of the k-th cell in canonical (sorted) order.
+  std::vector<std::uint32_t> order;
+};
+
+// The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values), built by
+// CGAL's sequential triangulation when `threads` <= 1 and by its parallel one (TBB) with `threads`
+// threads otherwise. The export is canonical, the same for any `threads`; see `export` in cgal.rs
+// for the layout.
+std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
+                                                 std::uint32_t threads);
+
+// Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell),
+// computing the squared radii from the same `xyz`, and frees `t`'s vectors.
+void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
+                 rust::Slice<std::uint32_t> vertex_of_point,
+                 rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
+                 rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius);
 
 // The REGULAR facets of CGAL's own alpha shape (REGULARIZED mode) at squared alpha `sq_alpha`, as
 // triples of input indices (first occurrence of each point), ascending within, triples sorted,
 // flattened: 3 values per facet. A test and benchmark oracle.
 rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz, double sq_alpha);
 
-// The squared alpha of `Alpha_shape_3::find_optimal_alpha(1)`: the smallest alpha at which the
-// alpha solid is one component and contains every point. A benchmark reference.
-double alpha_shape_optimal(rust::Slice<const double> xyz);
+// Seconds of CGAL's Delaunay_triangulation_3 build from the points as a plain range (CGAL merges
+// duplicates), sequential for `threads` <= 1, parallel otherwise; copying in and out is not timed.
+double bench_delaunay(rust::Slice<const double> xyz, std::uint32_t threads);
+
+// CGAL's Alpha_shape_3 (REGULARIZED) over the sequential triangulation of the points and its
+// find_optimal_alpha(1), each stage timed; also the reference for the optimal alpha.
+AlphaShapeBench bench_alpha_shape(rust::Slice<const double> xyz);
 
 }  // namespace crownshape
 

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Install what crownshape needs to build, when it is missing (Debian/Ubuntu, as root or via sudo):
-# CGAL's headers, GMP, MPFR, pkg-config and a C++ compiler. Sourced by scripts/crownshape and
+# CGAL's headers, GMP, MPFR, TBB, pkg-config and a C++ compiler. Sourced by scripts/crownshape and
 # scripts/test.
 set -euo pipefail
 export PATH="$HOME/.cargo/bin:$PATH"
-crownshape_packages=(libcgal-dev libgmp-dev libmpfr-dev pkg-config g++)
+crownshape_packages=(libcgal-dev libgmp-dev libmpfr-dev libtbb-dev pkg-config g++)
 crownshape_missing=()
 for p in "${crownshape_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || crownshape_missing+=("$p")

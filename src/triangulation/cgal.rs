@@ -2,47 +2,119 @@
 //! crate's one `#[cxx::bridge]` (the C++ side is `cpp/crownshape.h` and `cpp/crownshape.cpp`).
 //!
 //! One bridge call builds the whole triangulation and returns it as flat arrays; C++ exceptions
-//! arrive as `Err`. Without the `cgal` feature the bridge is not compiled and [`CgalTriangulator`]
-//! reports [`TriangulationError::BackendUnavailable`].
+//! arrive as `Err`. With more than one thread (and a cloud of at least [`PARALLEL_MIN_POINTS`]
+//! points) CGAL's parallel triangulation over TBB builds it; the export is canonical, so the
+//! [`Triangulation`] is the same, bit for bit, for every thread count. Without the `cgal` feature
+//! the bridge is not compiled and every entry point reports
+//! [`TriangulationError::BackendUnavailable`].
 
 use glam::DVec3;
 
-use super::{Triangulation, TriangulationError, Triangulator};
+use super::{default_threads, Triangulation, TriangulationError, Triangulator};
 
 const BACKEND: &str = "cgal";
+
+/// Clouds with fewer points triangulate sequentially whatever the thread count: below this CGAL's
+/// parallel insertion (TBB, a lock grid, a concurrent data structure) costs more than it saves.
+///
+/// Measured on this project's 2-core machine (best of three, `parallel_break_even` in
+/// `tests/cgal_threads.rs`): two threads lost at every size up to 1M points whenever another
+/// process held the second core, and on a quiet machine they won only from about a million points
+/// (the 1.5M-point `treeiso_lpine_plot.laz`: 8.7 s against 10.5 s for the whole triangulation;
+/// CGAL's bare build 1.3x faster at 1M points, slower at 115k and at 5M). Hence one million.
+pub const PARALLEL_MIN_POINTS: usize = 1_000_000;
 
 #[cfg(feature = "cgal")]
 #[allow(unsafe_code)] // cxx expands to unsafe FFI glue; the functions it declares are safe to call.
 #[cxx::bridge(namespace = "crownshape")]
 mod ffi {
-    /// CGAL's triangulation as flat arrays, numbered in CGAL's iteration order.
-    struct CgalTriangulation {
-        /// `Triangulation_3::dimension()`: 3, or less for degenerate input (then `cells` is empty).
-        dimension: i32,
-        /// For every input point, its vertex id (duplicate points share a vertex).
-        vertex_of_point: Vec<u32>,
-        /// For every vertex, the smallest input index on it.
-        point_of_vertex: Vec<u32>,
-        /// Four vertex ids per finite cell, in CGAL's (positive) order.
-        cells: Vec<u32>,
-        /// Four cell ids per finite cell: the cell opposite vertex `i`, `u32::MAX` if infinite.
-        neighbors: Vec<u32>,
-        /// `CGAL::squared_radius` of every finite cell.
-        sq_circumradius: Vec<f64>,
+    /// Seconds of CGAL's alpha-shape pipeline, stage by stage.
+    struct AlphaShapeBench {
+        seconds: f64,
+        triangulation_s: f64,
+        alpha_shape_s: f64,
+        optimal_alpha_s: f64,
+        optimal_sq_alpha: f64,
     }
 
     unsafe extern "C++" {
         include!("crownshape/cpp/crownshape.h");
 
-        fn triangulate(xyz: &[f64]) -> Result<CgalTriangulation>;
+        /// CGAL's triangulation, taken out of CGAL (and CGAL's structure freed) in canonical
+        /// form, waiting for `export_into`.
+        type TriangulationExport;
+        /// `Triangulation_3::dimension()`: 3, or less for degenerate input (then no cells).
+        fn dimension(self: &TriangulationExport) -> i32;
+        fn num_vertices(self: &TriangulationExport) -> usize;
+        fn num_cells(self: &TriangulationExport) -> usize;
+
+        /// The Delaunay triangulation of the points `xyz` (x, y, z interleaved), sequential for
+        /// `threads <= 1`, parallel over TBB otherwise.
+        fn triangulate(xyz: &[f64], threads: u32) -> Result<UniquePtr<TriangulationExport>>;
+        /// Writes the triangulation into arrays sized from its counts (four ids per cell) and
+        /// computes the squared radii from the same `xyz`; see `export` below for the layout.
+        fn export_into(
+            t: Pin<&mut TriangulationExport>,
+            xyz: &[f64],
+            vertex_of_point: &mut [u32],
+            point_of_vertex: &mut [u32],
+            cells: &mut [u32],
+            neighbors: &mut [u32],
+            sq_circumradius: &mut [f64],
+        ) -> Result<()>;
         fn alpha_shape_regular_facets(xyz: &[f64], sq_alpha: f64) -> Result<Vec<u32>>;
-        fn alpha_shape_optimal(xyz: &[f64]) -> Result<f64>;
+        fn bench_delaunay(xyz: &[f64], threads: u32) -> Result<f64>;
+        fn bench_alpha_shape(xyz: &[f64]) -> Result<AlphaShapeBench>;
     }
 }
 
 /// The CGAL backend ([`Backend::Cgal`](super::Backend::Cgal)).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct CgalTriangulator;
+///
+/// `CgalTriangulator` also names a constant, [`CgalTriangulator::DEFAULT`], so that
+/// `CgalTriangulator.triangulate(points)` triangulates with the defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CgalTriangulator {
+    /// Threads for CGAL's parallel triangulation: `0` means all cores
+    /// ([`default_threads`]), `1` the sequential triangulation.
+    pub threads: usize,
+    /// Clouds with fewer points triangulate sequentially whatever `threads` says.
+    pub parallel_min_points: usize,
+}
+
+/// [`CgalTriangulator::DEFAULT`] as a value: `CgalTriangulator.triangulate(points)`.
+#[allow(non_upper_case_globals)]
+pub const CgalTriangulator: CgalTriangulator = CgalTriangulator::DEFAULT;
+
+impl CgalTriangulator {
+    /// All cores, for clouds of at least [`PARALLEL_MIN_POINTS`] points.
+    pub const DEFAULT: Self = Self {
+        threads: 0,
+        parallel_min_points: PARALLEL_MIN_POINTS,
+    };
+
+    /// `threads` threads (`0`: all cores) for clouds of at least [`PARALLEL_MIN_POINTS`] points.
+    pub fn with_threads(threads: usize) -> Self {
+        Self {
+            threads,
+            ..Self::DEFAULT
+        }
+    }
+
+    /// The threads a cloud of `n_points` points is triangulated with.
+    pub fn threads_for(&self, n_points: usize) -> usize {
+        if n_points < self.parallel_min_points {
+            1
+        } else {
+            resolve_threads(self.threads)
+        }
+    }
+}
+
+impl Default for CgalTriangulator {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
 
 impl Triangulator for CgalTriangulator {
     fn name(&self) -> &'static str {
@@ -51,18 +123,69 @@ impl Triangulator for CgalTriangulator {
 
     #[cfg(feature = "cgal")]
     fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
-        let raw = ffi::triangulate(&interleave(points)).map_err(backend_error)?;
-        from_raw(raw, points.len())
+        let threads = bridge_threads(self.threads_for(points.len()));
+        let xyz = interleave(points);
+        let mut raw = ffi::triangulate(&xyz, threads).map_err(backend_error)?;
+        export(raw.pin_mut(), &xyz)
     }
 
     #[cfg(not(feature = "cgal"))]
     fn triangulate(&self, _points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
-        Err(TriangulationError::BackendUnavailable {
-            backend: BACKEND,
-            reason: "crownshape was built without the `cgal` feature; rebuild with default \
-                     features after installing libcgal-dev"
-                .to_owned(),
+        Err(unavailable())
+    }
+}
+
+/// Seconds of CGAL's bare `Delaunay_triangulation_3` build over `points` (a plain range of points;
+/// CGAL merges duplicates itself), sequential for `threads == 1`, parallel otherwise (`0`: all
+/// cores; no size threshold). Copying the points in and freeing the triangulation are not timed.
+pub fn bench_cgal_delaunay(points: &[DVec3], threads: usize) -> Result<f64, TriangulationError> {
+    #[cfg(feature = "cgal")]
+    {
+        let threads = bridge_threads(resolve_threads(threads));
+        ffi::bench_delaunay(&interleave(points), threads).map_err(backend_error)
+    }
+    #[cfg(not(feature = "cgal"))]
+    {
+        let _ = (points, threads);
+        Err(unavailable())
+    }
+}
+
+/// Wall-clock seconds of CGAL's alpha-shape pipeline on one cloud (see [`bench_cgal_alpha_shape`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlphaShapeTiming {
+    /// The whole: `triangulation_s + alpha_shape_s + optimal_alpha_s`.
+    pub seconds: f64,
+    /// The sequential `Delaunay_triangulation_3` (with the alpha-shape vertex and cell bases).
+    pub triangulation_s: f64,
+    /// `Alpha_shape_3`'s constructor in REGULARIZED mode (the spectrum, every face classified).
+    pub alpha_shape_s: f64,
+    /// `find_optimal_alpha(1)`.
+    pub optimal_alpha_s: f64,
+    /// Its result: the smallest squared alpha whose alpha solid is one component containing every
+    /// point.
+    pub optimal_sq_alpha: f64,
+}
+
+/// Times CGAL's own alpha-shape pipeline: the triangulation of the distinct points, `Alpha_shape_3`
+/// built from it in REGULARIZED mode, and `find_optimal_alpha(1)`. Finding the duplicates and
+/// copying the points in are not timed.
+pub fn bench_cgal_alpha_shape(points: &[DVec3]) -> Result<AlphaShapeTiming, TriangulationError> {
+    #[cfg(feature = "cgal")]
+    {
+        let b = ffi::bench_alpha_shape(&interleave(points)).map_err(backend_error)?;
+        Ok(AlphaShapeTiming {
+            seconds: b.seconds,
+            triangulation_s: b.triangulation_s,
+            alpha_shape_s: b.alpha_shape_s,
+            optimal_alpha_s: b.optimal_alpha_s,
+            optimal_sq_alpha: b.optimal_sq_alpha,
         })
+    }
+    #[cfg(not(feature = "cgal"))]
+    {
+        let _ = points;
+        Err(unavailable())
     }
 }
 
@@ -87,12 +210,38 @@ pub fn alpha_shape_regular_facets(
 /// smallest alpha whose alpha solid is one component containing every point.
 #[cfg(feature = "cgal")]
 pub fn alpha_shape_optimal_sq_alpha(points: &[DVec3]) -> Result<f64, TriangulationError> {
-    ffi::alpha_shape_optimal(&interleave(points)).map_err(backend_error)
+    bench_cgal_alpha_shape(points).map(|b| b.optimal_sq_alpha)
+}
+
+/// `0` means all cores.
+fn resolve_threads(threads: usize) -> usize {
+    if threads == 0 {
+        default_threads()
+    } else {
+        threads
+    }
+}
+
+#[cfg(feature = "cgal")]
+fn bridge_threads(threads: usize) -> u32 {
+    u32::try_from(threads).unwrap_or(u32::MAX)
+}
+
+#[cfg(not(feature = "cgal"))]
+fn unavailable() -> TriangulationError {
+    TriangulationError::BackendUnavailable {
+        backend: BACKEND,
+        reason: "crownshape was built without the `cgal` feature; rebuild with default features \
+                 after installing libcgal-dev and libtbb-dev"
+            .to_owned(),
+    }
 }
 
 #[cfg(feature = "cgal")]
 fn interleave(points: &[DVec3]) -> Vec<f64> {
-    points.iter().flat_map(|p| p.to_array()).collect()
+    let mut xyz = Vec::with_capacity(3 * points.len());
+    xyz.extend(points.iter().flat_map(|p| p.to_array()));
+    xyz
 }
 
 #[cfg(feature = "cgal")]
@@ -103,56 +252,43 @@ fn backend_error(err: cxx::Exception) -> TriangulationError {
     }
 }
 
-/// Checks the shape of the bridge's arrays and regroups them, one array at a time so that at most
-/// one flat array and its regrouped copy are alive together.
+/// The triangulation's arrays, allocated here (zeroed pages, touched only as C++ writes them) and
+/// filled by one bridge call, so nothing is copied or pushed element by element across the bridge.
+/// The layout is canonical, the same for any thread count:
+/// - vertex `k` is the `k`-th distinct point in input order (`point_of_vertex` ascends);
+/// - every cell starts with its smallest vertex, then the smallest of the other three (an even
+///   permutation of CGAL's order, so still positively oriented), and the cells are sorted by that
+///   tuple, their neighbours renumbered to match;
+/// - `sq_circumradius` is `CGAL::squared_radius` of the vertices in that order.
 #[cfg(feature = "cgal")]
-fn from_raw(
-    raw: ffi::CgalTriangulation,
-    n_points: usize,
+fn export(
+    mut raw: std::pin::Pin<&mut ffi::TriangulationExport>,
+    xyz: &[f64],
 ) -> Result<Triangulation, TriangulationError> {
-    let ffi::CgalTriangulation {
-        dimension,
-        vertex_of_point,
-        point_of_vertex,
-        cells,
-        neighbors,
-        sq_circumradius,
-    } = raw;
+    let dimension = raw.dimension();
+    let nv = raw.num_vertices();
     if dimension < 3 {
-        return Err(TriangulationError::lower_dimensional(
-            dimension,
-            point_of_vertex.len(),
-        ));
+        return Err(TriangulationError::lower_dimensional(dimension, nv));
     }
-    let nc = sq_circumradius.len();
-    if vertex_of_point.len() != n_points || cells.len() != 4 * nc || neighbors.len() != 4 * nc {
-        return Err(TriangulationError::Backend {
-            backend: BACKEND,
-            message: format!(
-                "malformed result: {} point ids for {n_points} points, {} cell and {} neighbour \
-                 ids for {nc} cells",
-                vertex_of_point.len(),
-                cells.len(),
-                neighbors.len()
-            ),
-        });
-    }
-    let cells = quadruples(cells);
-    let neighbors = quadruples(neighbors);
-    Ok(Triangulation {
-        vertex_of_point,
-        point_of_vertex,
-        cells,
-        neighbors,
-        sq_circumradius,
-    })
-}
-
-#[cfg(feature = "cgal")]
-fn quadruples(flat: Vec<u32>) -> Vec<[u32; 4]> {
-    flat.chunks_exact(4)
-        .map(|q| [q[0], q[1], q[2], q[3]])
-        .collect()
+    let nc = raw.num_cells();
+    let mut t = Triangulation {
+        vertex_of_point: vec![0; xyz.len() / 3],
+        point_of_vertex: vec![0; nv],
+        cells: vec![[0; 4]; nc],
+        neighbors: vec![[0; 4]; nc],
+        sq_circumradius: vec![0.0; nc],
+    };
+    ffi::export_into(
+        raw.as_mut(),
+        xyz,
+        &mut t.vertex_of_point,
+        &mut t.point_of_vertex,
+        t.cells.as_flattened_mut(),
+        t.neighbors.as_flattened_mut(),
+        &mut t.sq_circumradius,
+    )
+    .map_err(backend_error)?;
+    Ok(t)
 }
 
 #[cfg(all(test, feature = "cgal"))]
@@ -253,10 +389,14 @@ mod tests {
         );
     }
 
-    /// From `voxr_treecloud2013_sapling.xyz`: in decimal the four points are a parallelogram
-    /// (p0 + p1 = p2 + p3), in binary they are just off one plane.
+    /// From `voxr_treecloud2013_sapling.xyz`: in decimal the four points are a rectangle (equal
+    /// diagonals, p0 + p1 = p2 + p3), in binary they are just off one plane and one circle. The
+    /// double formula loses every digit of the determinant (it gave +inf, or other values in other
+    /// vertex orders); the exact circumradius is small. Reference: the same formula evaluated in
+    /// exact rationals (Python `fractions.Fraction` of the four doubles): det = 1.3289716549458326e-22,
+    /// R^2 = 2.4413684175832236e-4.
     #[test]
-    fn nearly_flat_cell_has_a_huge_or_infinite_radius() {
+    fn nearly_flat_cell_gets_its_exact_radius() {
         let points = [
             DVec3::new(0.029409, 0.011623, 0.96),
             DVec3::new(0.030642, 0.025712, 0.97),
@@ -266,7 +406,7 @@ mod tests {
         let t = valid(&points);
         assert_eq!(t.num_cells(), 1);
         let r = t.sq_circumradius[0];
-        assert!(r > 1e20, "squared radius {r}");
+        assert_relative_eq!(r, 2.441_368_417_583_223_6e-4, max_relative = 1e-12);
     }
 
     #[test]

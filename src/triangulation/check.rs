@@ -5,7 +5,10 @@ use std::collections::{HashMap, HashSet};
 
 use glam::DVec3;
 
-use super::predicates::{orientation, side_of_sphere, Orientation, SphereSide};
+use super::predicates::{
+    compare_xyz, orientation, perturbed_side_of_circle, perturbed_side_of_sphere, side_of_sphere,
+    Orientation, SphereSide,
+};
 use super::{Triangulation, NO_CELL};
 
 /// Checks that `t` is a valid Delaunay triangulation of `points` (indexed by input index):
@@ -19,7 +22,9 @@ use super::{Triangulation, NO_CELL};
 /// - neighbours are symmetric: if `n = neighbors[c][i]` is not [`NO_CELL`] then `neighbors[n][j] == c`
 ///   for some `j`, and the two facets have the same three vertices;
 /// - the triangulation is locally (hence globally) Delaunay: across every interior facet, the far
-///   vertex is not strictly inside the cell's circumsphere (exact predicate);
+///   vertex is not strictly inside the cell's circumsphere (exact predicate), and it is outside
+///   under CGAL's symbolic perturbation, as are the far vertices of coplanar hull facets for the
+///   perturbed circumcircle: the triangulation is the unique perturbed one both backends build;
 /// - the cells form a ball: `V - E + F - C == 1`.
 ///
 /// The error names the first violation found.
@@ -188,9 +193,27 @@ fn check_neighbours(t: &Triangulation) -> Result<(), String> {
     Ok(())
 }
 
+/// Lexicographic ranks of the vertices (CGAL's perturbation order).
+fn vertex_ranks(t: &Triangulation, points: &[DVec3]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..t.num_vertices() as u32).collect();
+    order.sort_unstable_by(|&a, &b| compare_xyz(t.position(points, a), t.position(points, b)));
+    let mut rank = vec![0; order.len()];
+    for (r, &v) in order.iter().enumerate() {
+        rank[v as usize] = r as u32;
+    }
+    rank
+}
+
+/// Locally Delaunay under CGAL's perturbed predicates: across every interior facet the far vertex
+/// is outside the cell's perturbed circumsphere (which never has a point on it), and across every
+/// hull edge whose two hull facets are coplanar, the far vertex is outside the perturbed
+/// circumcircle (CGAL's `coplanar_side_of_bounded_circle`). That fixes the triangulation uniquely.
 fn check_delaunay(t: &Triangulation, points: &[DVec3]) -> Result<(), String> {
+    let rank = vertex_ranks(t, points);
     for (c, row) in t.neighbors.iter().enumerate() {
-        let [a, b, d, e] = t.cells[c].map(|v| t.position(points, v));
+        let cell = t.cells[c];
+        let p = cell.map(|v| t.position(points, v));
+        let r = cell.map(|v| rank[v as usize]);
         for (i, &n) in row.iter().enumerate() {
             if n == NO_CELL {
                 continue;
@@ -199,15 +222,61 @@ fn check_delaunay(t: &Triangulation, points: &[DVec3]) -> Result<(), String> {
             let far = t.cells[n as usize]
                 .iter()
                 .copied()
-                .find(|v| !t.cells[c].contains(v))
+                .find(|v| !cell.contains(v))
                 .expect("neighbours share exactly one facet");
-            if side_of_sphere(a, b, d, e, t.position(points, far)) == SphereSide::Inside {
+            let q = t.position(points, far);
+            if side_of_sphere(p[0], p[1], p[2], p[3], q) == SphereSide::Inside {
                 return Err(format!(
                     "not Delaunay: vertex {far} of cell {n} is inside the circumsphere of cell \
-                     {c} {:?} (across its facet {i})",
-                    t.cells[c]
+                     {c} {cell:?} (across its facet {i})"
                 ));
             }
+            if perturbed_side_of_sphere(&p, &r, q, rank[far as usize]) != SphereSide::Outside {
+                return Err(format!(
+                    "not Delaunay under CGAL's perturbation: vertex {far} of cell {n} is on the \
+                     circumsphere of cell {c} {cell:?} (across its facet {i}) and inside it \
+                     once perturbed"
+                ));
+            }
+        }
+    }
+    // Hull facets by edge: the hull is a closed surface, so every edge has exactly two.
+    let mut by_edge: HashMap<(u32, u32), Vec<(usize, usize)>> = HashMap::new();
+    for (c, row) in t.neighbors.iter().enumerate() {
+        for (i, &n) in row.iter().enumerate() {
+            if n != NO_CELL {
+                continue;
+            }
+            let f = facet(&t.cells[c], i);
+            for (a, b) in [(f[0], f[1]), (f[0], f[2]), (f[1], f[2])] {
+                by_edge.entry((a, b)).or_default().push((c, i));
+            }
+        }
+    }
+    for (edge, facets) in &by_edge {
+        let &[(c, i), (d, j)] = facets.as_slice() else {
+            return Err(format!(
+                "hull edge {edge:?} is on {} hull facets, not 2",
+                facets.len()
+            ));
+        };
+        let fc = facet(&t.cells[c], i);
+        let fd = facet(&t.cells[d], j);
+        let Some(&far) = fd.iter().find(|v| !fc.contains(v)) else {
+            return Err(format!("hull facets {fc:?} and {fd:?} coincide"));
+        };
+        let tri = fc.map(|v| t.position(points, v));
+        let q = t.position(points, far);
+        if orientation(tri[0], tri[1], tri[2], q) != Orientation::Zero {
+            continue;
+        }
+        let apex = t.position(points, t.cells[c][i]);
+        let r = fc.map(|v| rank[v as usize]);
+        if perturbed_side_of_circle(&tri, &r, apex, q, rank[far as usize]) != SphereSide::Outside {
+            return Err(format!(
+                "not Delaunay on the hull: coplanar hull facets {fc:?} and {fd:?} share edge \
+                 {edge:?}, and vertex {far} is inside the perturbed circumcircle of {fc:?}"
+            ));
         }
     }
     Ok(())

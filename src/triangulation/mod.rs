@@ -20,12 +20,17 @@ use glam::DVec3;
 mod cgal;
 mod check;
 pub mod predicates;
+mod rust;
 mod tets;
 
-pub use cgal::CgalTriangulator;
 #[cfg(feature = "cgal")]
 pub use cgal::{alpha_shape_optimal_sq_alpha, alpha_shape_regular_facets};
+pub use cgal::{
+    bench_cgal_alpha_shape, bench_cgal_delaunay, AlphaShapeTiming, CgalTriangulator,
+    PARALLEL_MIN_POINTS,
+};
 pub use check::check_invariants;
+pub use rust::RustTriangulator;
 pub use tets::{canonical_tets, write_tets};
 
 pub mod complex;
@@ -143,12 +148,24 @@ impl Backend {
         }
     }
 
+    /// The backend with its default threads: all cores ([`default_threads`]).
     pub fn triangulator(self) -> Box<dyn Triangulator> {
+        self.triangulator_with(0)
+    }
+
+    /// The backend with `threads` threads (`0`: all cores, `1`: sequential). The result is the
+    /// same for every thread count.
+    pub fn triangulator_with(self, threads: usize) -> Box<dyn Triangulator> {
         match self {
-            Backend::Cgal => Box::new(CgalTriangulator),
+            Backend::Cgal => Box::new(CgalTriangulator::with_threads(threads)),
             Backend::Rust => Box::new(RustTriangulator),
         }
     }
+}
+
+/// All cores: `std::thread::available_parallelism()`, or 1 when it is unknown.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
 }
 
 impl fmt::Display for Backend {
@@ -173,24 +190,6 @@ impl FromStr for Backend {
     }
 }
 
-/// The pure-Rust backend: a placeholder until issue 3 lands.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RustTriangulator;
-
-impl Triangulator for RustTriangulator {
-    fn name(&self) -> &'static str {
-        "rust"
-    }
-
-    fn triangulate(&self, _points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
-        Err(TriangulationError::BackendUnavailable {
-            backend: "rust",
-            reason: "the pure-Rust backend is not implemented yet (issue 3); use --backend cgal"
-                .to_owned(),
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -206,16 +205,12 @@ mod tests {
     }
 
     #[test]
-    fn rust_backend_is_unavailable_for_now() {
+    fn rust_backend_is_available() {
         let err = Backend::Rust.triangulator().triangulate(&[]).unwrap_err();
         assert!(matches!(
             err,
-            TriangulationError::BackendUnavailable {
-                backend: "rust",
-                ..
-            }
+            TriangulationError::TooFewPoints { distinct: 0 }
         ));
-        assert!(err.to_string().contains("issue 3"), "{err}");
     }
 
     #[test]

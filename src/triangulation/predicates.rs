@@ -68,6 +68,163 @@ pub fn side_of_sphere(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, q: DVec3) -> S
     }
 }
 
+/// Exact position of `q` relative to the circumsphere of a cell `p` that is positively oriented in
+/// CGAL's sense (one insphere evaluation, no orientation test). [`SphereSide::On`] when `q` is
+/// exactly on the sphere.
+#[inline]
+pub fn side_of_positive_sphere(p: &[DVec3; 4], q: DVec3) -> SphereSide {
+    // A CGAL-positive cell is negative for Shewchuk's orient3d, so its insphere is negative inside.
+    let det = robust::insphere(coord(p[0]), coord(p[1]), coord(p[2]), coord(p[3]), coord(q));
+    if det < 0.0 {
+        SphereSide::Inside
+    } else if det > 0.0 {
+        SphereSide::Outside
+    } else {
+        SphereSide::On
+    }
+}
+
+/// `CGAL::Delaunay_triangulation_3::side_of_oriented_sphere(p0, p1, p2, p3, q, perturb = true)`:
+/// the side of `q` relative to the circumsphere of the CGAL-positive cell `p`, never
+/// [`SphereSide::On`].
+///
+/// `rank` and `q_rank` order the points lexicographically by `(x, y, z)` (CGAL's
+/// `Perturbation_order`, `compare_xyz`); any integers in that order will do. In the degenerate case
+/// the lifted points are perturbed symbolically, the greatest point the most: taking the five
+/// points from the greatest down, if it is `q` then `q` is outside; if it is `p[i]`, the sign of the
+/// orientation of `p` with `p[i]` replaced by `q` decides (inside when positive), unless that is
+/// zero, when the next point is taken.
+#[inline]
+pub fn perturbed_side_of_sphere(
+    p: &[DVec3; 4],
+    rank: &[u32; 4],
+    q: DVec3,
+    q_rank: u32,
+) -> SphereSide {
+    match side_of_positive_sphere(p, q) {
+        SphereSide::On => perturb_sphere(p, rank, q, q_rank),
+        side => side,
+    }
+}
+
+#[cold]
+fn perturb_sphere(p: &[DVec3; 4], rank: &[u32; 4], q: DVec3, q_rank: u32) -> SphereSide {
+    // Indices 0..4 are the cell's vertices, 4 is q; greatest rank first.
+    let mut order = [0usize, 1, 2, 3, 4];
+    let key = |i: usize| if i == 4 { q_rank } else { rank[i] };
+    order.sort_unstable_by_key(|&i| std::cmp::Reverse(key(i)));
+    for i in order {
+        if i == 4 {
+            return SphereSide::Outside;
+        }
+        let mut r = *p;
+        r[i] = q;
+        match orientation(r[0], r[1], r[2], r[3]) {
+            Orientation::Positive => return SphereSide::Inside,
+            Orientation::Negative => return SphereSide::Outside,
+            Orientation::Zero => {}
+        }
+    }
+    // Unreachable for a non-flat cell (CGAL asserts); CGAL's release fallback.
+    SphereSide::Outside
+}
+
+/// `CGAL::coplanar_orientation(p, q, r)`: the orientation of three points in their plane, read in
+/// the first of the xy, yz, xz projections where they are not collinear; [`Orientation::Zero`]
+/// exactly when they are collinear. The sign is consistent for all triples of one plane.
+#[inline]
+pub fn coplanar_orientation(p: DVec3, q: DVec3, r: DVec3) -> Orientation {
+    let o2 = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        let det = robust::orient2d(
+            robust::Coord { x: a[0], y: a[1] },
+            robust::Coord { x: b[0], y: b[1] },
+            robust::Coord { x: c[0], y: c[1] },
+        );
+        // Shewchuk's orient2d and CGAL's orientationC2 agree: positive is counter-clockwise.
+        if det > 0.0 {
+            Orientation::Positive
+        } else if det < 0.0 {
+            Orientation::Negative
+        } else {
+            Orientation::Zero
+        }
+    };
+    let xy = o2([p.x, p.y], [q.x, q.y], [r.x, r.y]);
+    if xy != Orientation::Zero {
+        return xy;
+    }
+    let yz = o2([p.y, p.z], [q.y, q.z], [r.y, r.z]);
+    if yz != Orientation::Zero {
+        return yz;
+    }
+    o2([p.x, p.z], [q.x, q.z], [r.x, r.z])
+}
+
+/// `CGAL::Delaunay_triangulation_3::coplanar_side_of_bounded_circle(p0, p1, p2, q, perturb =
+/// true)`: the side of `q`, which lies on the plane of the triangle `t`, relative to the circumcircle
+/// of `t`; never [`SphereSide::On`]. `apex` is any point off that plane (the circle is the plane's
+/// section of the sphere through `t` and `apex`, so the unperturbed test is exact). `rank` and
+/// `q_rank` are as for [`perturbed_side_of_sphere`]; the degenerate case follows CGAL's 2D rule.
+pub fn perturbed_side_of_circle(
+    t: &[DVec3; 3],
+    rank: &[u32; 3],
+    apex: DVec3,
+    q: DVec3,
+    q_rank: u32,
+) -> SphereSide {
+    match side_of_sphere(t[0], t[1], t[2], apex, q) {
+        SphereSide::On => perturb_circle(t, rank, q, q_rank),
+        side => side,
+    }
+}
+
+#[cold]
+fn perturb_circle(t: &[DVec3; 3], rank: &[u32; 3], q: DVec3, q_rank: u32) -> SphereSide {
+    let local = coplanar_orientation(t[0], t[1], t[2]);
+    let sign = |o: Orientation| match o {
+        Orientation::Positive => 1,
+        Orientation::Negative => -1,
+        Orientation::Zero => 0,
+    };
+    let mut order = [0usize, 1, 2, 3];
+    let key = |i: usize| if i == 3 { q_rank } else { rank[i] };
+    order.sort_unstable_by_key(|&i| std::cmp::Reverse(key(i)));
+    // CGAL looks at the three greatest points only.
+    for &i in &order[..3] {
+        if i == 3 {
+            return SphereSide::Outside;
+        }
+        let mut r = *t;
+        r[i] = q;
+        let o = coplanar_orientation(r[0], r[1], r[2]);
+        if o != Orientation::Zero {
+            return if sign(o) * sign(local) > 0 {
+                SphereSide::Inside
+            } else {
+                SphereSide::Outside
+            };
+        }
+    }
+    // CGAL returns Bounded_side(-local) here.
+    if sign(local) < 0 {
+        SphereSide::Inside
+    } else {
+        SphereSide::Outside
+    }
+}
+
+/// The lexicographic `(x, y, z)` order of CGAL's `compare_xyz` (0.0 and -0.0 are equal), for the
+/// ranks the perturbed predicates take. The points must be finite.
+#[inline]
+pub fn compare_xyz(a: DVec3, b: DVec3) -> std::cmp::Ordering {
+    let key = |p: DVec3| [p.x + 0.0, p.y + 0.0, p.z + 0.0];
+    let (ka, kb) = (key(a), key(b));
+    ka[0]
+        .total_cmp(&kb[0])
+        .then(ka[1].total_cmp(&kb[1]))
+        .then(ka[2].total_cmp(&kb[2]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,0 +1,78 @@
+//! Triangulation speed, both backends: a seeded uniform cloud, `rtls_pc_tree_leafon.txt` (75,812
+//! points) and, with `CROWNSHAPE_BENCH_PLOT=1`, the 1,544,202-point `treeiso_lpine_plot.laz`
+//! (about 15 s per run, so 10 samples per backend take minutes). Real scans are read from
+//! `$CROWNSHAPE_DATA` or `../shared/data` and skipped when missing. The points are recentred as
+//! the pipeline does. Run: `cargo bench --bench triangulation`.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use crownshape::points::{read_points, recentre};
+use crownshape::synthetic::SplitMix64;
+use crownshape::triangulation::Backend;
+use glam::DVec3;
+
+fn data_dir() -> PathBuf {
+    std::env::var_os("CROWNSHAPE_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
+}
+
+fn scan(name: &str) -> Option<Vec<DVec3>> {
+    let path = data_dir().join(name);
+    if !path.is_file() {
+        eprintln!("skipping {name}: not found at {}", path.display());
+        return None;
+    }
+    Some(recentre(&read_points(&path).ok()?.points).points)
+}
+
+fn backends() -> Vec<Backend> {
+    // Only the backends this build has.
+    Backend::ALL
+        .into_iter()
+        .filter(|b| {
+            b.triangulator()
+                .triangulate(&[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z])
+                .is_ok()
+        })
+        .collect()
+}
+
+fn bench_set(c: &mut Criterion, group: &str, points: &[DVec3], samples: usize, secs: u64) {
+    let mut g = c.benchmark_group(group);
+    g.sample_size(samples)
+        .measurement_time(Duration::from_secs(secs))
+        .warm_up_time(Duration::from_millis(500));
+    for backend in backends() {
+        g.bench_with_input(
+            BenchmarkId::new(backend.as_str(), points.len()),
+            points,
+            |b, p| {
+                let t = backend.triangulator();
+                b.iter(|| t.triangulate(p).expect("triangulation"));
+            },
+        );
+    }
+    g.finish();
+}
+
+fn triangulation(c: &mut Criterion) {
+    let mut rng = SplitMix64(1);
+    let uniform: Vec<DVec3> = (0..100_000)
+        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
+        .collect();
+    bench_set(c, "uniform", &uniform, 10, 8);
+    if let Some(points) = scan("rtls_pc_tree_leafon.txt") {
+        bench_set(c, "rtls_pc_tree_leafon", &points, 10, 8);
+    }
+    if std::env::var("CROWNSHAPE_BENCH_PLOT").as_deref() == Ok("1") {
+        if let Some(points) = scan("treeiso_lpine_plot.laz") {
+            bench_set(c, "treeiso_lpine_plot", &points, 10, 150);
+        }
+    }
+}
+
+criterion_group!(benches, triangulation);
+criterion_main!(benches);
