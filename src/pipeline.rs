@@ -48,11 +48,23 @@ pub struct Prepared {
     pub classify_s: f64,
 }
 
-/// Recentre, triangulate and classify `points`.
+/// Recentre, triangulate and classify `points`, on all cores.
 pub fn prepare(points: &[DVec3], backend: Backend) -> Result<Prepared, TriangulationError> {
+    prepare_with(points, backend, 0)
+}
+
+/// [`prepare`] with `threads` threads for the triangulation (`0`: all cores). The result does
+/// not depend on it.
+pub fn prepare_with(
+    points: &[DVec3],
+    backend: Backend,
+    threads: usize,
+) -> Result<Prepared, TriangulationError> {
     let recentred = recentre(points);
     let start = Instant::now();
-    let triangulation = backend.triangulator().triangulate(&recentred.points)?;
+    let triangulation = backend
+        .triangulator_with(threads)
+        .triangulate(&recentred.points)?;
     let triangulate_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let complex = Complex::new(&triangulation);

@@ -28,6 +28,9 @@ pub enum Command {
     /// The alpha spectrum as a curve: at sampled critical values, validity, defects, faces,
     /// boundary points, components and volume.
     Spectrum(SpectrumArgs),
+    /// Time CGAL's Delaunay triangulation, CGAL's alpha shapes and crownshape end to end, side
+    /// by side (medians of several runs; a markdown table on stdout).
+    Bench(BenchArgs),
 }
 
 /// Triangulation backend.
@@ -114,4 +117,34 @@ pub struct SpectrumArgs {
     /// Judge validity with the single-component criterion too.
     #[arg(long)]
     pub single_component: bool,
+}
+
+/// A part of `crownshape bench`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BenchPart {
+    /// CGAL's bare Delaunay_triangulation_3.
+    Delaunay,
+    /// CGAL's Alpha_shape_3 (REGULARIZED) plus find_optimal_alpha(1).
+    AlphaShape,
+    /// crownshape end to end: read, triangulate, exact search, write.
+    Crownshape,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Point clouds to measure.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Runs per measurement (the median is reported).
+    #[arg(long, default_value_t = 3)]
+    pub runs: usize,
+    /// Thread counts, comma separated (default: 1 and all cores; 0 means all cores).
+    #[arg(long, value_delimiter = ',')]
+    pub threads: Vec<usize>,
+    /// Only these parts, comma separated (default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub only: Vec<BenchPart>,
+    /// crownshape backends, comma separated (default: cgal,rust).
+    #[arg(long, value_delimiter = ',')]
+    pub backends: Vec<String>,
 }

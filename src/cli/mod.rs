@@ -2,6 +2,7 @@
 //! are given context here; [`exit_code_for`] maps them to the documented exit codes.
 
 mod args;
+mod bench;
 pub mod exit;
 mod progress;
 
@@ -18,7 +19,7 @@ use crownshape::output::{
     check_target, same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat, Report,
     Timings, WriteError, WriteOptions,
 };
-use crownshape::pipeline::{prepare, Prepared, Search};
+use crownshape::pipeline::{prepare_with, Prepared, Search};
 use crownshape::points::{read_points, ReadError};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
@@ -60,6 +61,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Interval(a) => interval(a),
         Command::Triangulate(a) => triangulate(a),
         Command::Spectrum(a) => spectrum(a),
+        Command::Bench(a) => {
+            bench::run(a)?;
+            Ok(exit::code(exit::SUCCESS))
+        }
     }
 }
 
@@ -119,7 +124,7 @@ fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
         common.quiet,
         &format!("triangulating {} points", cloud.points.len()),
     );
-    let prepared = prepare(&cloud.points, backend(common.backend));
+    let prepared = prepare_with(&cloud.points, backend(common.backend), common.threads);
     stage.finish();
     let prepared =
         prepared.with_context(|| format!("cannot triangulate {}", common.input.display()))?;

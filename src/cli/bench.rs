@@ -1,0 +1,198 @@
+//! `crownshape bench`: CGAL's bare triangulation, CGAL's alpha shapes, and crownshape end to end,
+//! side by side in one process, as medians of several runs.
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+
+use crownshape::alpha_search::Criterion;
+use crownshape::output::{write_mesh, Mesh, WriteOptions};
+use crownshape::pipeline::{prepare_with, Search};
+use crownshape::points::{read_points, recentre};
+use crownshape::triangulation::{
+    bench_cgal_alpha_shape, bench_cgal_delaunay, default_threads, Backend,
+};
+
+use super::args::{BenchArgs, BenchPart};
+
+/// The median of `xs` (the mean of the middle two for an even count).
+pub fn median(xs: &mut [f64]) -> f64 {
+    xs.sort_unstable_by(f64::total_cmp);
+    let n = xs.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => xs[n / 2],
+        _ => 0.5 * (xs[n / 2 - 1] + xs[n / 2]),
+    }
+}
+
+/// One end-to-end run: read, triangulate, exact search, write; seconds.
+fn end_to_end(input: &Path, output: &Path, backend: Backend, threads: usize) -> Result<f64> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start the thread pool")?;
+    pool.install(|| {
+        let start = Instant::now();
+        let cloud = read_points(input)?;
+        let prepared = prepare_with(&cloud.points, backend, threads)?;
+        drop(cloud);
+        let crown = prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})?;
+        let mesh = Mesh {
+            vertices: crown
+                .vertex_points
+                .iter()
+                .map(|&i| prepared.original(i))
+                .collect(),
+            faces: crown.faces,
+            face_alpha: None,
+        };
+        write_mesh(output, &mesh, &WriteOptions::default())?;
+        Ok(start.elapsed().as_secs_f64())
+    })
+}
+
+/// The thread counts to measure: `--threads` as given, else 1 and all cores.
+fn thread_counts(a: &BenchArgs) -> Vec<usize> {
+    let mut t: Vec<usize> = if a.threads.is_empty() {
+        vec![1, default_threads()]
+    } else {
+        a.threads
+            .iter()
+            .map(|&n| if n == 0 { default_threads() } else { n })
+            .collect()
+    };
+    t.sort_unstable();
+    t.dedup();
+    t
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    let runs = a.runs.max(1);
+    let threads = thread_counts(&a);
+    let want = |p: BenchPart| a.only.is_empty() || a.only.contains(&p);
+    let scratch = std::env::temp_dir().join(format!("crownshape-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&scratch)
+        .with_context(|| format!("cannot create {}", scratch.display()))?;
+    let mesh_path = scratch.join("crown.ply");
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "| scan | points | what | backend | threads | median s | runs | vs CGAL Delaunay (1 thread) | vs CGAL alpha shape |"
+    )?;
+    writeln!(out, "|---|---:|---|---|---:|---:|---:|---:|---:|")?;
+    let result = (|| -> Result<()> {
+        for file in &a.files {
+            let cloud = read_points(file)?;
+            let n = cloud.points.len();
+            let points = recentre(&cloud.points).points;
+            drop(cloud);
+            let name = file.file_name().map_or_else(
+                || file.display().to_string(),
+                |s| s.to_string_lossy().into(),
+            );
+            let mut delaunay_1 = f64::NAN;
+            let mut alpha_shape = f64::NAN;
+            let row = |out: &mut dyn Write,
+                       what: &str,
+                       backend: &str,
+                       t: usize,
+                       s: f64,
+                       d: f64,
+                       al: f64|
+             -> Result<()> {
+                let ratio = |base: f64| {
+                    if base.is_finite() {
+                        format!("{:.2}", s / base)
+                    } else {
+                        "-".to_string()
+                    }
+                };
+                writeln!(
+                    out,
+                    "| {name} | {n} | {what} | {backend} | {t} | {s:.3} | {runs} | {} | {} |",
+                    ratio(d),
+                    ratio(al)
+                )?;
+                Ok(())
+            };
+            if want(BenchPart::Delaunay) {
+                for &t in &threads {
+                    let mut xs = (0..runs)
+                        .map(|_| bench_cgal_delaunay(&points, t))
+                        .collect::<Result<Vec<f64>, _>>()?;
+                    let m = median(&mut xs);
+                    if t == 1 {
+                        delaunay_1 = m;
+                    }
+                    row(
+                        &mut out,
+                        "CGAL Delaunay_triangulation_3",
+                        "cgal",
+                        t,
+                        m,
+                        delaunay_1,
+                        f64::NAN,
+                    )?;
+                }
+            }
+            if want(BenchPart::AlphaShape) {
+                let mut xs = Vec::with_capacity(runs);
+                for _ in 0..runs {
+                    xs.push(bench_cgal_alpha_shape(&points)?.seconds);
+                }
+                alpha_shape = median(&mut xs);
+                row(
+                    &mut out,
+                    "CGAL Alpha_shape_3 + find_optimal_alpha(1)",
+                    "cgal",
+                    1,
+                    alpha_shape,
+                    delaunay_1,
+                    f64::NAN,
+                )?;
+            }
+            if want(BenchPart::Crownshape) {
+                for backend in [Backend::Cgal, Backend::Rust] {
+                    if !a.backends.is_empty() && !a.backends.contains(&backend.as_str().to_string())
+                    {
+                        continue;
+                    }
+                    for &t in &threads {
+                        let mut xs = (0..runs)
+                            .map(|_| end_to_end(file, &mesh_path, backend, t))
+                            .collect::<Result<Vec<f64>>>()?;
+                        let m = median(&mut xs);
+                        row(
+                            &mut out,
+                            "crownshape end to end (read, triangulate, exact search, write)",
+                            backend.as_str(),
+                            t,
+                            m,
+                            delaunay_1,
+                            alpha_shape,
+                        )?;
+                    }
+                }
+            }
+            out.flush()?;
+        }
+        Ok(())
+    })();
+    let _ = std::fs::remove_dir_all(&scratch);
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
+}
