@@ -168,3 +168,43 @@ fn bench_functions_report_times_and_the_optimal_alpha() {
         .collect();
     assert!(bench_cgal_alpha_shape(&flat).is_err());
 }
+
+/// The whole pipeline (triangulation, classification, sweep, extraction) gives the same crown,
+/// bit for bit, on one thread and on four.
+#[test]
+fn the_crown_is_identical_for_1_and_4_threads() {
+    let Some(path) = common::data::scan("rtls_pc_tree_leafon.txt") else {
+        return;
+    };
+    let cloud = crownshape::points::read_points(&path).unwrap();
+    let crown_with = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let prepared = crownshape::pipeline::prepare_with(
+                &cloud.points,
+                crownshape::triangulation::Backend::Cgal,
+                threads,
+            )
+            .unwrap();
+            let crown = prepared
+                .crown(
+                    crownshape::pipeline::Search::Exact,
+                    crownshape::alpha_search::Criterion::default(),
+                    &mut |_| {},
+                )
+                .unwrap();
+            (
+                crown.found.alpha.to_bits(),
+                crown.faces,
+                crown.vertex_points,
+                crown.volume.to_bits(),
+                crown.area.to_bits(),
+                crown.found.candidates,
+            )
+        })
+    };
+    assert!(crown_with(1) == crown_with(4));
+}
