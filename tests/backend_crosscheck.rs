@@ -1,7 +1,8 @@
 //! The pure-Rust backend against CGAL: both must return the same canonical tetrahedra (an
 //! equality, not a tolerance) on seeded random clouds, degenerate sets, duplicates, georeferenced
-//! offsets and every real scan, with the same vertex mapping; both results pass the invariant
-//! checker, including the perturbed Delaunay property. The comparisons need the `cgal` feature;
+//! offsets and every real scan, with the same vertex mapping, and in fact the same exported
+//! arrays with the same squared radii bit for bit; both results pass the invariant checker,
+//! including the perturbed Delaunay property. On every shared scan both give the same crown. The comparisons need the `cgal` feature;
 //! the tests at the end run without CGAL.
 //!
 //! `EXPECTED_FAILURES` names the cases known to differ; it is empty and must stay empty.
@@ -192,11 +193,16 @@ mod with_cgal {
 
     /// Cases where the backends are known to disagree: none.
     const EXPECTED_FAILURES: &[&str] = &[];
-    use crownshape::triangulation::{canonical_tets, CgalTriangulator, Triangulation};
+    use crownshape::alpha_search::Criterion;
+    use crownshape::pipeline::{prepare, Search};
+    use crownshape::triangulation::radius::{is_nearly_flat, kernel_squared_radius};
+    use crownshape::triangulation::{canonical_tets, Backend, CgalTriangulator, Triangulation};
 
     /// What differs between the two backends' triangulations of `points`, if anything. Both are
-    /// checked by the invariant checker; radii are compared with a relative tolerance.
-    fn compare(name: &str, points: &[DVec3]) -> Result<usize, String> {
+    /// checked by the invariant checker; then the tetrahedra, and the whole exported arrays,
+    /// radii included, must be equal.
+    /// `Ok((tets, cells on the exact radius path))`.
+    fn compare(name: &str, points: &[DVec3]) -> Result<(usize, usize), String> {
         let cgal = CgalTriangulator
             .triangulate(points)
             .map_err(|e| format!("{name}: cgal: {e}"))?;
@@ -219,8 +225,19 @@ mod with_cgal {
                 tr.len()
             ));
         }
-        same_radii(&cgal, &rust).map_err(|e| format!("{name}: {e}"))?;
-        Ok(tc.len())
+        same_arrays(&cgal, &rust).map_err(|e| format!("{name}: {e}"))?;
+        Ok((tc.len(), exact_path_cells(&rust, points)))
+    }
+
+    /// The cells whose radius takes the exact path (nearly flat, or a non-finite double formula).
+    fn exact_path_cells(t: &Triangulation, points: &[DVec3]) -> usize {
+        t.cells
+            .iter()
+            .filter(|c| {
+                let cell = c.map(|v| t.position(points, v));
+                is_nearly_flat(cell) || !kernel_squared_radius(cell).is_finite()
+            })
+            .count()
     }
 
     fn same_vertices(a: &Triangulation, b: &Triangulation) -> Result<(), String> {
@@ -243,54 +260,34 @@ mod with_cgal {
         Ok(())
     }
 
-    /// Radii by canonical tet: equal to a relative 1e-6 but for at most one cell in a thousand
-    /// (the kernels' double constructions may take a cell's vertices in another order, and the
-    /// radius of a sliver is ill-conditioned: on a real scan a few differ by a percent or more).
-    fn same_radii(a: &Triangulation, b: &Triangulation) -> Result<(), String> {
-        let keyed = |t: &Triangulation| {
-            let mut v: Vec<([u32; 4], f64)> = t
-                .cells
-                .iter()
-                .zip(&t.sq_circumradius)
-                .map(|(c, &r)| {
-                    let mut k = c.map(|v| t.point_of_vertex[v as usize]);
-                    k.sort_unstable();
-                    (k, r)
-                })
-                .collect();
-            v.sort_unstable_by_key(|e| e.0);
-            v
-        };
-        let (ka, kb) = (keyed(a), keyed(b));
-        let mut off = 0usize;
-        let mut worst = (0.0f64, [0u32; 4], 0.0, 0.0);
-        for ((k, ra), (_, rb)) in ka.iter().zip(&kb) {
-            if ra == rb {
-                continue;
-            }
-            let rel = (ra - rb).abs() / ra.max(*rb);
-            if rel.is_nan() || rel > 1e-6 {
-                off += 1;
-                if rel.is_nan() || rel > worst.0 {
-                    worst = (rel, *k, *ra, *rb);
-                }
-            }
+    /// Both exports are canonical, so the arrays themselves must be equal, the squared radii bit
+    /// for bit (the same formula from the same vertex order, or the exact value rounded to nearest
+    /// for a nearly flat cell).
+    fn same_arrays(a: &Triangulation, b: &Triangulation) -> Result<(), String> {
+        if a.vertex_of_point != b.vertex_of_point || a.point_of_vertex != b.point_of_vertex {
+            return Err("the vertex numberings differ".to_owned());
         }
-        if off * 1000 > ka.len() {
+        if let Some(c) = (0..a.num_cells()).find(|&c| a.cells[c] != b.cells[c]) {
             return Err(format!(
-                "{off} of {} squared radii differ by more than 1e-6; worst: tet {:?}, {} vs {}",
-                ka.len(),
-                worst.1,
-                worst.2,
-                worst.3
+                "cell {c} is {:?} in CGAL's, {:?} in ours",
+                a.cells[c], b.cells[c]
             ));
         }
-        if off > 0 {
-            eprintln!(
-                "  {off} of {} squared radii differ by more than 1e-6 (worst {:.2e})",
-                ka.len(),
-                worst.0
-            );
+        if a.neighbors != b.neighbors {
+            return Err("the neighbour arrays differ".to_owned());
+        }
+        let off: Vec<usize> = (0..a.num_cells())
+            .filter(|&c| a.sq_circumradius[c].to_bits() != b.sq_circumradius[c].to_bits())
+            .collect();
+        if let Some(&c) = off.first() {
+            return Err(format!(
+                "{} of {} squared radii differ; first: cell {c} {:?}, {:e} vs {:e}",
+                off.len(),
+                a.num_cells(),
+                a.cells[c],
+                a.sq_circumradius[c],
+                b.sq_circumradius[c]
+            ));
         }
         Ok(())
     }
@@ -300,7 +297,10 @@ mod with_cgal {
         let mut failures = Vec::new();
         for (name, points) in &cases {
             match compare(name, points) {
-                Ok(n) => eprintln!("{name}: {} points, {n} identical tets", points.len()),
+                Ok((n, exact)) => eprintln!(
+                    "{name}: {} points, {n} identical tets and squared radii ({exact} exact)",
+                    points.len()
+                ),
                 Err(e) => {
                     eprintln!("MISMATCH {e}");
                     failures.push(name.clone());
@@ -351,6 +351,17 @@ mod with_cgal {
         let mut mixed = lattice(8, 8, 8, 1.0);
         mixed.extend(uniform(9, 300, 7.0));
         cases.push(("lattice plus random".to_owned(), mixed));
+        // A decimal grid on a tilted plane (on it only up to rounding) and a few points off it:
+        // many nearly flat cells, whose radii take the exact path in both backends.
+        let mut rng = SplitMix64(13);
+        let mut plane: Vec<DVec3> = (0..3_000)
+            .map(|_| {
+                let (x, y) = (rng.below(500) as f64 * 0.002, rng.below(500) as f64 * 0.002);
+                DVec3::new(x, y, 0.3 * x + 0.7 * y + 0.1)
+            })
+            .collect();
+        plane.extend(uniform(14, 50, 1.0));
+        cases.push(("decimal plane".to_owned(), plane));
         run_cases(cases);
     }
 
@@ -441,6 +452,84 @@ mod with_cgal {
         {
             real_scan(name);
         }
+    }
+
+    /// The real goal: the same crown from both backends on every shared scan (exact search,
+    /// default criterion): equal alpha, interior flags and faces. Also prints how many cells take
+    /// the exact radius path. The 1.5M-point forest plot is left out (its tetrahedra and radii
+    /// are checked by `forest_plot`; two prepares and searches of it cost more than a minute).
+    #[test]
+    fn real_scans_give_the_same_crown() {
+        let Some(dir) = common::data::data_dir() else {
+            return;
+        };
+        for name in common::data::NAMED_SCANS
+            .iter()
+            .chain(&common::data::OTHER_SCANS)
+        {
+            let cloud = crownshape::points::read_points(&dir.join(name)).unwrap();
+            same_crown(name, &cloud.points);
+        }
+    }
+
+    fn same_crown(name: &str, points: &[DVec3]) {
+        let crown = |backend| {
+            let prepared =
+                prepare(points, backend).unwrap_or_else(|e| panic!("{name}: {backend}: {e}"));
+            let crown = prepared
+                .crown(Search::Exact, Criterion::default(), &mut |_| {})
+                .unwrap_or_else(|e| panic!("{name}: {backend}: {e}"));
+            (prepared, crown)
+        };
+        let (pc, cc) = crown(Backend::Cgal);
+        let (pr, cr) = crown(Backend::Rust);
+        assert_eq!(
+            cc.found.alpha.to_bits(),
+            cr.found.alpha.to_bits(),
+            "{name}: alpha {} (cgal) vs {} (rust)",
+            cc.found.alpha,
+            cr.found.alpha
+        );
+        assert!(
+            cc.found.interior == cr.found.interior,
+            "{name}: the interior flags differ"
+        );
+        assert_eq!(
+            cc.vertex_points, cr.vertex_points,
+            "{name}: boundary points"
+        );
+        assert!(cc.faces == cr.faces, "{name}: the faces differ");
+        let t = &pr.triangulation;
+        let p = &pr.recentred.points;
+        let cell = |c: &[u32; 4]| c.map(|v| t.position(p, v));
+        let flat = t.cells.iter().filter(|c| is_nearly_flat(cell(c))).count();
+        let non_finite = t
+            .cells
+            .iter()
+            .filter(|c| !is_nearly_flat(cell(c)) && !kernel_squared_radius(cell(c)).is_finite())
+            .count();
+        let differ = t
+            .cells
+            .iter()
+            .zip(&t.sq_circumradius)
+            .filter(|(c, &r)| kernel_squared_radius(cell(c)).to_bits() != r.to_bits())
+            .count();
+        assert!(
+            differ <= flat + non_finite,
+            "{name}: {differ} radii off the rule"
+        );
+        assert_eq!(
+            pc.triangulation.sq_circumradius.len(),
+            t.sq_circumradius.len()
+        );
+        eprintln!(
+            "{name}: alpha {} with {} faces from both backends; {} cells, {flat} nearly flat \
+             and {non_finite} more with a non-finite double radius take the exact path; {differ} \
+             radii differ from the double formula",
+            cc.found.alpha,
+            cc.faces.len(),
+            t.num_cells()
+        );
     }
 
     #[test]

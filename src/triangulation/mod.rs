@@ -5,12 +5,12 @@
 //! infinite cell). Every finite cell is positively oriented in CGAL's sense
 //! (`CGAL::orientation(p0, p1, p2, p3) == POSITIVE`, see [`predicates`]).
 //!
-//! Squared circumradii are the backend kernel's double constructions, so they depend slightly on the
-//! order of a cell's vertices, and for a nearly flat cell they can be `+inf` (never NaN): four points
-//! of a decimal grid that lie on one plane are only non-coplanar after rounding to binary, and the
-//! determinant in the radius rounds to zero (two such cells in `voxr_treecloud2013_sapling.xyz`).
-//! Such a cell is interior at no finite alpha. Compare triangulations through [`canonical_tets`],
-//! never through radii.
+//! Both backends export the same canonical form (vertex `k` is the `k`-th distinct input point,
+//! each cell starts at its smallest vertex by an even permutation, cells sorted), and the same
+//! squared circumradii, bit for bit: the kernel's double formula in that vertex order, or for a
+//! nearly flat cell (where the double determinant has lost its digits) the exact value rounded to
+//! nearest ([`radius`]). So a triangulation, its radii and everything computed from them do not
+//! depend on the backend or the thread count.
 
 use std::fmt;
 use std::str::FromStr;
@@ -20,6 +20,7 @@ use glam::DVec3;
 mod cgal;
 mod check;
 pub mod predicates;
+pub mod radius;
 mod rust;
 mod tets;
 

@@ -10,8 +10,13 @@
 //!   the vertex of its first occurrence, `point_of_vertex` the smallest input index on a vertex.
 //! - Insertion in BRIO order over a Hilbert curve ([`sort`]), point location by a visibility walk
 //!   from the last new cell, Bowyer-Watson cavities ([`delaunay`]).
-//! - Squared circumradii by CGAL's own double formula (`squared_radiusC3`), so they agree with
-//!   the CGAL backend's to the last bits or so (the cell's vertex order may differ).
+//! - Exported in the CGAL backend's canonical form: vertex `k` is the `k`-th distinct point in
+//!   input order, each cell rotated by an even permutation to start at its smallest vertex and
+//!   then the smallest of the rest, the cells sorted by vertex tuple. So the two backends return
+//!   the same arrays, not only the same tetrahedra.
+//! - Squared circumradii by [`squared_circumradius`](super::radius::squared_circumradius) from
+//!   that canonical vertex order: CGAL's double formula for well-shaped cells, the exact value for
+//!   nearly flat ones, the CGAL backend's rule, so the radii are the same bit for bit.
 
 mod delaunay;
 mod sort;
@@ -20,9 +25,12 @@ use std::cmp::Ordering;
 
 use glam::DVec3;
 
+use rayon::prelude::*;
+
 use super::predicates::compare_xyz;
-use super::{Triangulation, TriangulationError, Triangulator};
-use delaunay::{Delaunay, LowerDimensional, INF};
+use super::radius::squared_circumradius;
+use super::{Triangulation, TriangulationError, Triangulator, NO_CELL};
+use delaunay::{Delaunay, LowerDimensional};
 
 const BACKEND: &str = "rust";
 
@@ -66,11 +74,9 @@ fn triangulate(points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
     let rank = sort::brio_order(&lex_pos);
     let pos: Vec<DVec3> = rank.iter().map(|&r| lex_pos[r as usize]).collect();
     drop(lex_pos);
-    let mut vertex_of_rank = vec![0u32; nv];
-    for (v, &r) in rank.iter().enumerate() {
-        vertex_of_rank[r as usize] = v as u32;
-    }
-    let point_of_vertex: Vec<u32> = rank.iter().map(|&r| lex[r as usize]).collect();
+    // The first input index on each vertex, by insertion-order vertex id.
+    let point_of_insertion: Vec<u32> = rank.iter().map(|&r| lex[r as usize]).collect();
+    drop(lex);
 
     let (mut dt, first) = Delaunay::new(pos, rank).map_err(|LowerDimensional(dimension)| {
         TriangulationError::lower_dimensional(i32::from(dimension), nv)
@@ -82,21 +88,30 @@ fn triangulate(points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
     }
     let (cells, neighbors) = dt.into_finite_cells();
 
-    // vertex_of_point: the vertex of each point's first occurrence (reusing `first_of`).
+    // Canonical vertex ids, as the CGAL backend numbers them: the k-th first occurrence in input
+    // order is vertex k (`first_of[i] <= i`, so it is renumbered before `i` is reached).
     let mut vertex_of_point = first_of;
-    {
-        // lex[r] is the first input index of rank r: map it back to its vertex.
-        let mut vertex_of_input = vec![INF; points.len()];
-        for (r, &i) in lex.iter().enumerate() {
-            vertex_of_input[i as usize] = vertex_of_rank[r];
-        }
-        for v in &mut vertex_of_point {
-            *v = vertex_of_input[*v as usize];
-        }
+    let mut point_of_vertex = Vec::with_capacity(nv);
+    for i in 0..vertex_of_point.len() {
+        let first = vertex_of_point[i] as usize;
+        vertex_of_point[i] = if first == i {
+            point_of_vertex.push(i as u32);
+            (point_of_vertex.len() - 1) as u32
+        } else {
+            vertex_of_point[first]
+        };
     }
-    let sq_circumradius = cells
+    let canonical_id: Vec<u32> = point_of_insertion
         .iter()
-        .map(|c| squared_radius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
+        .map(|&i| vertex_of_point[i as usize])
+        .collect();
+    drop(point_of_insertion);
+    let (cells, neighbors) = canonical_cells(cells, neighbors, &canonical_id);
+    drop(canonical_id);
+
+    let sq_circumradius = cells
+        .par_iter()
+        .map(|c| squared_circumradius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
         .collect();
     Ok(Triangulation {
         vertex_of_point,
@@ -105,6 +120,93 @@ fn triangulate(points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
         neighbors,
         sq_circumradius,
     })
+}
+
+/// The cells in the CGAL backend's canonical form (`extract_canonical` in `cpp/crownshape.cpp`):
+/// vertices renamed by `canonical_id`, each cell's vertices (and neighbours with them) in
+/// [`canonical_order`], the cells sorted by their vertex tuple and the neighbours renumbered.
+fn canonical_cells(
+    mut cells: Vec<[u32; 4]>,
+    mut neighbors: Vec<[u32; 4]>,
+    canonical_id: &[u32],
+) -> (Vec<[u32; 4]>, Vec<[u32; 4]>) {
+    cells
+        .par_iter_mut()
+        .zip(neighbors.par_iter_mut())
+        .for_each(|(v, nb)| {
+            *v = v.map(|x| canonical_id[x as usize]);
+            canonical_order(v, nb);
+        });
+    // A counting sort on the smallest vertex, then each bucket (six or seven cells on average)
+    // sorted on the rest. order[new id] = old id.
+    let nv = canonical_id.len();
+    let mut start = vec![0u32; nv + 1];
+    for v in &cells {
+        start[v[0] as usize + 1] += 1;
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut order = vec![0u32; cells.len()];
+    {
+        let mut next = start[..nv].to_vec();
+        for (c, v) in cells.iter().enumerate() {
+            order[next[v[0] as usize] as usize] = c as u32;
+            next[v[0] as usize] += 1;
+        }
+    }
+    let mut buckets: Vec<&mut [u32]> = Vec::with_capacity(nv);
+    let mut rest = order.as_mut_slice();
+    for v in 0..nv {
+        let (bucket, tail) = rest.split_at_mut((start[v + 1] - start[v]) as usize);
+        buckets.push(bucket);
+        rest = tail;
+    }
+    buckets
+        .par_iter_mut()
+        .for_each(|b| b.sort_unstable_by_key(|&c| cells[c as usize]));
+    drop(buckets);
+    let mut new_id = vec![0u32; cells.len()];
+    for (k, &c) in order.iter().enumerate() {
+        new_id[c as usize] = k as u32;
+    }
+    let sorted_cells = order.par_iter().map(|&c| cells[c as usize]).collect();
+    drop(cells);
+    let sorted_neighbors = order
+        .par_iter()
+        .map(|&c| {
+            neighbors[c as usize].map(|n| {
+                if n == NO_CELL {
+                    NO_CELL
+                } else {
+                    new_id[n as usize]
+                }
+            })
+        })
+        .collect();
+    (sorted_cells, sorted_neighbors)
+}
+
+/// The even permutation of a cell's vertices (and, with them, its neighbours) that puts the
+/// smallest vertex id first and the smallest of the other three second: CGAL's export's
+/// `canonical_order`. Even, so the cell stays positively oriented; unique, because the parity
+/// fixes the last two places.
+fn canonical_order(v: &mut [u32; 4], nb: &mut [u32; 4]) {
+    // Double transpositions taking place m to the front.
+    const TO_FRONT: [[usize; 4]; 4] = [[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]];
+    // 3-cycles of the last three places taking place 2 or 3 to place 1.
+    const ROTATE: [[usize; 4]; 2] = [[0, 2, 3, 1], [0, 3, 1, 2]];
+    let apply = |v: &mut [u32; 4], nb: &mut [u32; 4], p: [usize; 4]| {
+        let (v0, nb0) = (*v, *nb);
+        *v = p.map(|k| v0[k]);
+        *nb = p.map(|k| nb0[k]);
+    };
+    let m = (0..4).min_by_key(|&k| v[k]).unwrap_or(0);
+    apply(v, nb, TO_FRONT[m]);
+    let m2 = (1..4).min_by_key(|&k| v[k]).unwrap_or(1);
+    if m2 != 1 {
+        apply(v, nb, ROTATE[m2 - 2]);
+    }
 }
 
 /// Finite coordinates in the range where the predicates are exact, and u32 ids.
@@ -162,36 +264,6 @@ fn distinct(points: &[DVec3]) -> Distinct {
         }
     }
     Distinct { first_of, lex }
-}
-
-/// CGAL's `squared_radiusC3` in doubles (p translated to the origin, 3x3 determinants expanded as
-/// CGAL's `determinant` does); +inf for a cell so flat that the determinant rounds to zero.
-fn squared_radius([p, q, r, s]: [DVec3; 4]) -> f64 {
-    let (qp, rp, sp) = (q - p, r - p, s - p);
-    let (qp2, rp2, sp2) = (
-        qp.length_squared(),
-        rp.length_squared(),
-        sp.length_squared(),
-    );
-    let num_x = det3([qp.y, qp.z, qp2], [rp.y, rp.z, rp2], [sp.y, sp.z, sp2]);
-    let num_y = det3([qp.x, qp.z, qp2], [rp.x, rp.z, rp2], [sp.x, sp.z, sp2]);
-    let num_z = det3([qp.x, qp.y, qp2], [rp.x, rp.y, rp2], [sp.x, sp.y, sp2]);
-    let den = det3([qp.x, qp.y, qp.z], [rp.x, rp.y, rp.z], [sp.x, sp.y, sp.z]);
-    let r = (num_x * num_x + num_y * num_y + num_z * num_z) / ((2.0 * den) * (2.0 * den));
-    if r.is_nan() {
-        f64::INFINITY
-    } else {
-        r
-    }
-}
-
-/// CGAL's `determinant(a00, a01, a02, a10, ..., a22)` of the rows `a`, `b`, `c`.
-#[inline]
-fn det3(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let m01 = a[0] * b[1] - b[0] * a[1];
-    let m02 = a[0] * c[1] - c[0] * a[1];
-    let m12 = b[0] * c[1] - c[0] * b[1];
-    m01 * c[2] - m02 * b[2] + m12 * a[2]
 }
 
 #[cfg(test)]

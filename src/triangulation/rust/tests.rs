@@ -283,8 +283,10 @@ fn georeferenced_offsets_and_input_order() {
     assert_eq!(tets_of_permutation(&points, &reversed), canonical_tets(&t));
 }
 
+/// The flat sapling cell (see `radius`): the double formula gives +inf or values off by any
+/// amount depending on the vertex order; the backend gives the exact radius, rounded.
 #[test]
-fn nearly_flat_cell_has_a_huge_or_infinite_radius() {
+fn nearly_flat_cell_gets_its_exact_radius() {
     let points = [
         DVec3::new(0.029409, 0.011623, 0.96),
         DVec3::new(0.030642, 0.025712, 0.97),
@@ -293,5 +295,55 @@ fn nearly_flat_cell_has_a_huge_or_infinite_radius() {
     ];
     let t = valid(&points);
     assert_eq!(t.num_cells(), 1);
-    assert!(t.sq_circumradius[0] > 1e20, "{}", t.sq_circumradius[0]);
+    assert_relative_eq!(
+        t.sq_circumradius[0],
+        2.441_368_417_583_223_6e-4,
+        max_relative = 1e-12
+    );
+}
+
+/// The export is in the CGAL backend's canonical form: vertices numbered by first input
+/// occurrence, each cell starting at its smallest vertex then the smallest of the rest, the cells
+/// sorted, neighbours consistent.
+#[test]
+fn export_is_canonical() {
+    let mut points = uniform(8, 3_000);
+    // Duplicates, so first occurrences are not all the points.
+    points.extend_from_within(100..400);
+    points.rotate_right(150);
+    let t = valid(&points);
+    let mut seen = 0u32;
+    for (i, &v) in t.vertex_of_point.iter().enumerate() {
+        if t.point_of_vertex[v as usize] == i as u32 {
+            assert_eq!(v, seen, "vertex ids follow first occurrences");
+            seen += 1;
+        } else {
+            assert!(v < seen);
+        }
+    }
+    assert_eq!(seen as usize, t.num_vertices());
+    for c in &t.cells {
+        assert!(
+            c[0] < c[1].min(c[2]).min(c[3]) && c[1] < c[2].min(c[3]),
+            "{c:?}"
+        );
+    }
+    assert!(t.cells.windows(2).all(|w| w[0] < w[1]), "cells sorted");
+    for (c, nb) in t.neighbors.iter().enumerate() {
+        for (i, &n) in nb.iter().enumerate() {
+            if n == NO_CELL {
+                continue;
+            }
+            let mut f: Vec<u32> = (0..4).filter(|&k| k != i).map(|k| t.cells[c][k]).collect();
+            f.sort_unstable();
+            let back = t.neighbors[n as usize].iter().position(|&m| m == c as u32);
+            let j = back.expect("neighbour relation is symmetric");
+            let mut g: Vec<u32> = (0..4)
+                .filter(|&k| k != j)
+                .map(|k| t.cells[n as usize][k])
+                .collect();
+            g.sort_unstable();
+            assert_eq!(f, g);
+        }
+    }
 }
