@@ -8,6 +8,7 @@ use glam::DVec3;
 use crate::alpha_search::{self, Criterion, Found, NoValidAlpha};
 use crate::boundary;
 use crate::classification::{Interval, Radii};
+use crate::output::Mesh;
 use crate::points::{recentre, Recentred};
 use crate::triangulation::{Backend, Complex, Triangulation, TriangulationError};
 
@@ -128,6 +129,19 @@ impl Prepared {
             faces,
             volume,
             area,
+        }
+    }
+
+    /// The crown as a mesh in the input's own coordinates.
+    pub fn mesh(&self, crown: &Crown) -> Mesh {
+        Mesh {
+            vertices: crown
+                .vertex_points
+                .iter()
+                .map(|&i| self.original(i))
+                .collect(),
+            faces: crown.faces.clone(),
+            face_alpha: None,
         }
     }
 

@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 
 use crownshape::alpha_search::Criterion;
-use crownshape::output::{write_mesh, Mesh, WriteOptions};
+use crownshape::output::{write_mesh, WriteOptions};
 use crownshape::pipeline::{prepare_with, Search};
 use crownshape::points::{read_points, recentre};
 use crownshape::triangulation::{
@@ -40,15 +40,7 @@ fn end_to_end(input: &Path, output: &Path, backend: Backend, threads: usize) -> 
         let prepared = prepare_with(&cloud.points, backend, threads)?;
         drop(cloud);
         let crown = prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})?;
-        let mesh = Mesh {
-            vertices: crown
-                .vertex_points
-                .iter()
-                .map(|&i| prepared.original(i))
-                .collect(),
-            faces: crown.faces,
-            face_alpha: None,
-        };
+        let mesh = prepared.mesh(&crown);
         write_mesh(output, &mesh, &WriteOptions::default())?;
         Ok(start.elapsed().as_secs_f64())
     })

@@ -16,7 +16,7 @@ use clap::Parser;
 
 use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
 use crownshape::output::{
-    check_target, same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat, Report,
+    check_target, same_file, write_atomically, write_mesh, write_points, MeshFormat, Report,
     Timings, WriteError, WriteOptions,
 };
 use crownshape::pipeline::{prepare_with, Prepared, Search};
@@ -202,15 +202,7 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
     }
 
     let start = Instant::now();
-    let mesh = Mesh {
-        vertices: crown
-            .vertex_points
-            .iter()
-            .map(|&i| prepared.original(i))
-            .collect(),
-        faces: crown.faces.clone(),
-        face_alpha: None,
-    };
+    let mesh = prepared.mesh(&crown);
     let opts = WriteOptions { ascii: a.ascii };
     write_mesh(&output, &mesh, &opts)?;
     if let Some(p) = &a.boundary_points {
