@@ -112,10 +112,7 @@ fn rust_backend_on_real_scans() {
     let Some(dir) = common::data::data_dir() else {
         return;
     };
-    for name in common::data::NAMED_SCANS
-        .iter()
-        .chain(&common::data::OTHER_SCANS)
-    {
+    for name in common::data::single_tree_scans() {
         let cloud = crownshape::points::read_points(&dir.join(name)).unwrap();
         let t = rust_valid(name, &cloud.points);
         eprintln!(
@@ -446,10 +443,7 @@ mod with_cgal {
 
     #[test]
     fn real_scans() {
-        for name in common::data::NAMED_SCANS
-            .iter()
-            .chain(&common::data::OTHER_SCANS)
-        {
+        for name in common::data::single_tree_scans() {
             real_scan(name);
         }
     }
@@ -463,10 +457,7 @@ mod with_cgal {
         let Some(dir) = common::data::data_dir() else {
             return;
         };
-        for name in common::data::NAMED_SCANS
-            .iter()
-            .chain(&common::data::OTHER_SCANS)
-        {
+        for name in common::data::single_tree_scans() {
             let cloud = crownshape::points::read_points(&dir.join(name)).unwrap();
             same_crown(name, &cloud.points);
         }

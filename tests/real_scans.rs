@@ -162,7 +162,7 @@ fn every_other_single_tree_scan() {
 #[test]
 fn exact_recentring_keeps_the_triangulation() {
     let cgal = Backend::Cgal.triangulator();
-    for name in NAMED_SCANS.iter().chain(&OTHER_SCANS) {
+    for name in common::data::single_tree_scans() {
         let Some(path) = scan(name) else { return };
         let cloud = read_points(&path).unwrap();
         let shifted = crownshape::points::recentre(&cloud.points);

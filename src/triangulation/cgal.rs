@@ -360,32 +360,9 @@ mod tests {
 
     #[test]
     fn duplicates_map_to_their_first_occurrence() {
-        let base = cloud(7, 50);
-        // Every point three times: first in order, then reversed, then in order again.
-        let points: Vec<DVec3> = base
-            .iter()
-            .chain(base.iter().rev())
-            .chain(base.iter())
-            .copied()
-            .collect();
-        let t = valid(&points);
-        assert_eq!(t.num_vertices(), base.len());
-        let n = base.len();
-        for (i, &v) in t.vertex_of_point.iter().enumerate() {
-            let original = match i / n {
-                0 | 2 => i % n,
-                _ => n - 1 - i % n,
-            };
-            assert_eq!(
-                t.point_of_vertex[v as usize] as usize, original,
-                "point {i}"
-            );
-        }
-        // The duplicated cloud triangulates like the plain one.
-        let plain = valid(&base);
-        assert_eq!(
-            crate::triangulation::canonical_tets(&t),
-            crate::triangulation::canonical_tets(&plain)
+        crate::triangulation::fixtures::assert_duplicates_map_to_first_occurrence(
+            &cloud(7, 50),
+            valid,
         );
     }
 

@@ -1,6 +1,8 @@
 //! Tiny hand-made triangulations for the unit tests of the later stages.
 
-use super::{Triangulation, NO_CELL};
+use glam::DVec3;
+
+use super::{canonical_tets, Triangulation, NO_CELL};
 
 /// One tetrahedron over points 0..4 with the given squared circumradius.
 pub fn one_tet(sq_radius: f64) -> Triangulation {
@@ -38,4 +40,33 @@ pub fn bowtie() -> Triangulation {
         neighbors: vec![[NO_CELL; 4], [NO_CELL; 4]],
         sq_circumradius: vec![1.0, 4.0],
     }
+}
+
+/// Any backend: every point of `base` given three times (in order, reversed, in order again)
+/// maps to its first occurrence, and the cloud triangulates like `base` alone. `valid`
+/// triangulates and checks the invariants.
+pub fn assert_duplicates_map_to_first_occurrence(
+    base: &[DVec3],
+    valid: impl Fn(&[DVec3]) -> Triangulation,
+) {
+    let points: Vec<DVec3> = base
+        .iter()
+        .chain(base.iter().rev())
+        .chain(base.iter())
+        .copied()
+        .collect();
+    let t = valid(&points);
+    assert_eq!(t.num_vertices(), base.len());
+    let n = base.len();
+    for (i, &v) in t.vertex_of_point.iter().enumerate() {
+        let original = match i / n {
+            0 | 2 => i % n,
+            _ => n - 1 - i % n,
+        };
+        assert_eq!(
+            t.point_of_vertex[v as usize] as usize, original,
+            "point {i}"
+        );
+    }
+    assert_eq!(canonical_tets(&t), canonical_tets(&valid(base)));
 }

@@ -48,3 +48,8 @@ pub const OTHER_SCANS: [&str; 5] = [
     "treels_spruce_clip.laz",
     "voxr_treecloud2013_sapling.xyz",
 ];
+
+/// The four named scans, then the other single-tree scans.
+pub fn single_tree_scans() -> impl Iterator<Item = &'static str> {
+    NAMED_SCANS.into_iter().chain(OTHER_SCANS)
+}

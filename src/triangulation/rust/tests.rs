@@ -172,27 +172,10 @@ fn cospherical_and_cocircular_sets() {
 
 #[test]
 fn duplicates_map_to_their_first_occurrence() {
-    let base = uniform(7, 50);
-    let points: Vec<DVec3> = base
-        .iter()
-        .chain(base.iter().rev())
-        .chain(base.iter())
-        .copied()
-        .collect();
-    let t = valid(&points);
-    assert_eq!(t.num_vertices(), base.len());
-    let n = base.len();
-    for (i, &v) in t.vertex_of_point.iter().enumerate() {
-        let original = match i / n {
-            0 | 2 => i % n,
-            _ => n - 1 - i % n,
-        };
-        assert_eq!(
-            t.point_of_vertex[v as usize] as usize, original,
-            "point {i}"
-        );
-    }
-    assert_eq!(canonical_tets(&t), canonical_tets(&valid(&base)));
+    crate::triangulation::fixtures::assert_duplicates_map_to_first_occurrence(
+        &uniform(7, 50),
+        valid,
+    );
     // -0.0 and 0.0 are one point.
     let mut signed = lattice(2);
     signed.push(DVec3::new(-0.0, 0.0, -0.0));
