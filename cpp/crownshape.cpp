@@ -500,4 +500,27 @@ AlphaShapeBench bench_alpha_shape(rust::Slice<const double> xyz) {
   return bench;
 }
 
+AlphaShapeSolid alpha_shape_optimal_solid(rust::Slice<const double> xyz) {
+  IndexedPoints points = read_points(xyz);
+  ExactAlphaDelaunay dt;
+  insert_distinct(dt, points, first_occurrences(points));
+  require_3d(dt.dimension(), dt.number_of_vertices());
+
+  ExactAlphaShape shape(dt, 0, ExactAlphaShape::REGULARIZED);
+  const auto optimal = shape.find_optimal_alpha(1);
+  if (optimal == shape.alpha_end()) {
+    throw std::runtime_error("CGAL found no alpha giving one solid component");
+  }
+  shape.set_alpha(*optimal);
+  AlphaShapeSolid solid{};
+  solid.sq_alpha = CGAL::to_double(*optimal);
+  for (auto c = shape.finite_cells_begin(); c != shape.finite_cells_end(); ++c) {
+    if (shape.classify(c) != ExactAlphaShape::INTERIOR) continue;
+    solid.interior_cells += 1;
+    solid.volume += std::abs(CGAL::volume(c->vertex(0)->point(), c->vertex(1)->point(),
+                                          c->vertex(2)->point(), c->vertex(3)->point()));
+  }
+  return solid;
+}
+
 }  // namespace crownshape

@@ -19,6 +19,7 @@ namespace crownshape {
 // Defined by the cxx-generated header below; declared first so that this header also works when the
 // generated header is the one included first (it includes this one at its top).
 struct AlphaShapeBench;
+struct AlphaShapeSolid;
 
 // A triangulation taken out of CGAL (which is freed by then) in canonical form, waiting for
 // `export_into` to write it into arrays the Rust side allocated. Plain vectors: no CGAL type here.
@@ -63,6 +64,11 @@ double bench_delaunay(rust::Slice<const double> xyz, std::uint32_t threads);
 // CGAL's Alpha_shape_3 (REGULARIZED) over the sequential triangulation of the points and its
 // find_optimal_alpha(1), each stage timed; also the reference for the optimal alpha.
 AlphaShapeBench bench_alpha_shape(rust::Slice<const double> xyz);
+
+// CGAL's own classification at find_optimal_alpha(1) (Alpha_shape_3, REGULARIZED, exact
+// comparisons): the squared alpha, the number of INTERIOR cells and the sum of their volumes. A test
+// oracle for the local method's volume.
+AlphaShapeSolid alpha_shape_optimal_solid(rust::Slice<const double> xyz);
 
 }  // namespace crownshape
 

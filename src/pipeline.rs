@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use crate::alpha_search::{self, Criterion, Found, NoValidAlpha};
+use crate::alpha_search::{self, Criterion, Found, LocalFound, LocalOptions, NoValidAlpha};
 use crate::boundary;
 use crate::classification::{Interval, Radii};
 use crate::output::Mesh;
@@ -96,6 +96,32 @@ pub struct Crown {
     pub volume: f64,
     /// Area of the boundary.
     pub area: f64,
+    /// The local alpha of every face (same order as `faces`), for the local method.
+    pub face_alpha: Option<Vec<f64>>,
+}
+
+/// The crown by the local method, with what the method did.
+#[derive(Debug, Clone)]
+pub struct LocalCrown {
+    /// The crown; `crown.found.alpha` is `alpha0`.
+    pub crown: Crown,
+    /// The local method's outcome (its interior set is in `crown.found`).
+    pub local: LocalSummary,
+}
+
+/// What the local method did, without its interior set.
+#[derive(Debug, Clone)]
+pub struct LocalSummary {
+    pub alpha0: f64,
+    pub start_cells: usize,
+    pub added: usize,
+    pub removed: usize,
+    pub cavity_cells: usize,
+    pub repairs: usize,
+    pub rounds: usize,
+    pub start_s: f64,
+    pub repair_s: f64,
+    pub check_s: f64,
 }
 
 impl Prepared {
@@ -115,6 +141,48 @@ impl Prepared {
         Ok(self.extract(found))
     }
 
+    /// The crown by the local method: the cells interior at `alpha0`, each defect repaired
+    /// where it is (see [`alpha_search::local`]).
+    pub fn local(&self, options: LocalOptions) -> LocalCrown {
+        let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
+        let l: LocalFound = alpha_search::local(t, k, r, &self.recentred.points, options);
+        let local = LocalSummary {
+            alpha0: l.alpha0,
+            start_cells: l.start_cells,
+            added: l.added,
+            removed: l.removed,
+            cavity_cells: l.cavity_cells,
+            repairs: l.repairs,
+            rounds: l.rounds,
+            start_s: l.start_s,
+            repair_s: l.repair_s,
+            check_s: l.check_s,
+        };
+        let valid = l.valid();
+        let vertex_alpha = l.vertex_alpha;
+        let found = Found {
+            alpha: l.alpha0,
+            interior: l.interior,
+            report: l.report,
+            valid,
+            steps: Vec::new(),
+            candidates: 0,
+        };
+        let mut crown = self.extract(found);
+        // Mesh vertices are input indices; their vertices carry the local alphas.
+        let alpha_of = |i: u32| {
+            vertex_alpha[t.vertex_of_point[crown.vertex_points[i as usize] as usize] as usize]
+        };
+        crown.face_alpha = Some(
+            crown
+                .faces
+                .iter()
+                .map(|f| f.iter().map(|&i| alpha_of(i)).fold(local.alpha0, f64::max))
+                .collect(),
+        );
+        LocalCrown { crown, local }
+    }
+
     /// The boundary mesh, volume and area of a search's classification.
     pub fn extract(&self, found: Found) -> Crown {
         let t = &self.triangulation;
@@ -129,6 +197,7 @@ impl Prepared {
             faces,
             volume,
             area,
+            face_alpha: None,
         }
     }
 
@@ -141,7 +210,7 @@ impl Prepared {
                 .map(|&i| self.original(i))
                 .collect(),
             faces: crown.faces.clone(),
-            face_alpha: None,
+            face_alpha: crown.face_alpha.clone(),
         }
     }
 

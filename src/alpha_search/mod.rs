@@ -10,7 +10,10 @@
 
 use serde::Serialize;
 
+pub mod local;
 pub mod spectrum;
+
+pub use local::{local, Alpha0, LocalFound, LocalOptions};
 
 use crate::classification::{Interval, Radii};
 use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};

@@ -51,6 +51,15 @@ pub enum SearchArg {
     Bisect,
 }
 
+/// How the crown is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// One alpha for the whole crown (see --search and --alpha).
+    Global,
+    /// Start at alpha0 and repair every defect where it is: a tighter crown, always a manifold.
+    Local,
+}
+
 #[derive(Debug, Args)]
 pub struct InputArgs {
     /// Point cloud: .xyz .txt .csv .asc (text), .ply, .las or .laz.
@@ -90,9 +99,24 @@ pub struct ReconstructArgs {
     /// How to search for alpha.
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
     pub search: SearchArg,
-    /// Also require the crown to be one connected surface.
+    /// Also require the crown to be one connected surface (global method).
     #[arg(long)]
     pub single_component: bool,
+    /// Global: one alpha for the whole crown. Local: start from the cells interior at alpha0 and
+    /// repair each defect locally; the faces carry their local alpha (PLY property "alpha").
+    #[arg(long, value_enum, default_value_t = MethodArg::Global)]
+    pub method: MethodArg,
+    /// The local method's base radius (default: the larger of 4x the median nearest-neighbour
+    /// spacing and the radius covering 99.99% of the points).
+    #[arg(long, value_name = "R")]
+    pub alpha0: Option<f64>,
+    /// Local method: leave internal cavities open instead of filling them.
+    #[arg(long)]
+    pub keep_cavities: bool,
+    /// Local method: keep every cell the repair added, even those the final crown no longer
+    /// needs.
+    #[arg(long)]
+    pub no_shrink: bool,
     /// Write PLY as ASCII instead of binary.
     #[arg(long)]
     pub ascii: bool,

@@ -14,7 +14,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 
-use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
+use crownshape::alpha_search::{
+    covering_alpha, exact, spectrum, Alpha0, Criterion, LocalOptions, NoValidAlpha,
+};
 use crownshape::output::{
     check_target, same_file, write_atomically, write_mesh, write_points, MeshFormat, Report,
     Timings, WriteError, WriteOptions,
@@ -24,7 +26,8 @@ use crownshape::points::{read_points, ReadError};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
 use args::{
-    BackendArg, Cli, Command, InputArgs, ReconstructArgs, SearchArg, SpectrumArgs, TriangulateArgs,
+    BackendArg, Cli, Command, InputArgs, MethodArg, ReconstructArgs, SearchArg, SpectrumArgs,
+    TriangulateArgs,
 };
 use progress::Stage;
 
@@ -180,8 +183,49 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
     let criterion = Criterion {
         single_component: a.single_component,
     };
+    let local = match a.method {
+        MethodArg::Global => {
+            for (given, name) in [
+                (a.alpha0.is_some(), "--alpha0"),
+                (a.keep_cavities, "--keep-cavities"),
+                (a.no_shrink, "--no-shrink"),
+            ] {
+                if given {
+                    bail!(UsageError(format!("{name} applies to --method local")));
+                }
+            }
+            None
+        }
+        MethodArg::Local => {
+            for (given, name) in [
+                (a.alpha.is_some(), "--alpha"),
+                (a.search != SearchArg::Exact, "--search"),
+                (a.single_component, "--single-component"),
+            ] {
+                if given {
+                    bail!(UsageError(format!("{name} applies to --method global")));
+                }
+            }
+            let alpha0 = match a.alpha0 {
+                Some(r) if !(r.is_finite() && r > 0.0) => bail!(UsageError(format!(
+                    "--alpha0 must be a positive finite radius, not {r}"
+                ))),
+                Some(r) => Alpha0::Given(r),
+                None => Alpha0::DEFAULT,
+            };
+            Some(LocalOptions {
+                alpha0,
+                keep_cavities: a.keep_cavities,
+                shrink: !a.no_shrink,
+                ..LocalOptions::default()
+            })
+        }
+    };
 
     let (prepared, read_s) = read_and_prepare(&a.common)?;
+    if let Some(options) = local {
+        return reconstruct_local(&a, &output, prepared, read_s, options, total);
+    }
     let start = Instant::now();
     let stage = Stage::bar(a.common.quiet, &format!("{} alpha search", search.name()));
     let crown = prepared.crown(search, criterion, &mut |f| stage.set_fraction(f));
@@ -238,6 +282,121 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
             prepared.triangulation.vertex_of_point.len(),
             crown.found.alpha,
             crown.vertex_points.len(),
+            crown.faces.len(),
+            crown.volume,
+            crown.area,
+            crown
+                .found
+                .report
+                .genus
+                .map_or_else(|| "-".to_string(), |g| g.to_string()),
+            total_s,
+            output.display()
+        );
+    }
+    Ok(exit::code(exit::SUCCESS))
+}
+
+fn alpha0_rule(rule: Alpha0) -> String {
+    match rule {
+        Alpha0::Given(r) => format!("given {r}"),
+        Alpha0::SpacingMultiple(m) => format!("{m} x median nearest-neighbour spacing"),
+        Alpha0::Quantile(q) => format!("{q} quantile of the cell radii"),
+        Alpha0::Coverage(q) => format!("radius covering a share {q} of the points"),
+        Alpha0::Auto {
+            spacing_multiple,
+            coverage,
+        } => format!(
+            "max({spacing_multiple} x median nearest-neighbour spacing, radius covering a share \
+             {coverage} of the points)"
+        ),
+    }
+}
+
+fn reconstruct_local(
+    a: &ReconstructArgs,
+    output: &Path,
+    prepared: Prepared,
+    read_s: f64,
+    options: LocalOptions,
+    total: Instant,
+) -> Result<ExitCode> {
+    let input = &a.common.input;
+    let start = Instant::now();
+    let stage = Stage::spinner(a.common.quiet, "local alpha repair");
+    let local = prepared.local(options);
+    stage.finish();
+    let local_s = start.elapsed().as_secs_f64();
+    let stage = Stage::spinner(a.common.quiet, "global alpha, for comparison");
+    let global = prepared
+        .crown(Search::Exact, Criterion::default(), &mut |_| {})
+        .ok();
+    stage.finish();
+    let crown = &local.crown;
+    if !crown.found.valid {
+        // The repair ends at the convex hull at worst, which is valid: this is a bug.
+        let r = &crown.found.report;
+        bail!(
+            "the local method left {} non-manifold edges, {} non-manifold vertices and {} \
+             uncovered points in {}",
+            r.nonmanifold_edges,
+            r.nonmanifold_vertices,
+            r.uncovered_points,
+            input.display()
+        );
+    }
+
+    let start = Instant::now();
+    let mesh = prepared.mesh(crown);
+    let opts = WriteOptions { ascii: a.ascii };
+    write_mesh(output, &mesh, &opts)?;
+    if let Some(p) = &a.boundary_points {
+        write_points(p, &mesh.vertices, &opts)?;
+    }
+    let write_s = start.elapsed().as_secs_f64();
+    let total_s = total.elapsed().as_secs_f64();
+    let timings = Timings {
+        read_s,
+        triangulate_s: prepared.triangulate_s,
+        classify_s: prepared.classify_s,
+        search_s: local_s,
+        write_s,
+        total_s,
+    };
+    if let Some(p) = &a.report {
+        let report = Report::new(
+            input,
+            backend_name(a.common.backend),
+            &prepared,
+            crown,
+            "local",
+            Criterion::default().name(),
+            timings,
+        )
+        .for_local(&local, alpha0_rule(options.alpha0), global.as_ref());
+        report.write(p)?;
+    }
+    if !a.common.quiet {
+        let l = &local.local;
+        let versus = match &global {
+            Some(g) => format!(
+                "global alpha {:.6}: volume {:.4}, {} faces",
+                g.found.alpha,
+                g.volume,
+                g.faces.len()
+            ),
+            None => "no valid global alpha".to_string(),
+        };
+        eprintln!(
+            "crownshape: {}: {} points, method local, alpha0 {:.6}, {} cells added, {} removed, {} \
+             cavity cells filled, {} faces, volume {:.4} ({versus}), area {:.4}, genus {}, {:.2} s \
+             -> {}",
+            input.display(),
+            prepared.triangulation.vertex_of_point.len(),
+            l.alpha0,
+            l.added,
+            l.removed,
+            l.cavity_cells,
             crown.faces.len(),
             crown.volume,
             crown.area,

@@ -5,6 +5,8 @@
 //! (edges, coverage) incrementally and uses [`vertex_fans`] locally, then confirms each candidate
 //! with [`check`].
 
+pub mod local;
+
 use rayon::prelude::*;
 use serde::Serialize;
 

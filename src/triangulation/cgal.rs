@@ -37,6 +37,13 @@ mod ffi {
         optimal_sq_alpha: f64,
     }
 
+    /// CGAL's own solid at `find_optimal_alpha(1)`.
+    struct AlphaShapeSolid {
+        sq_alpha: f64,
+        interior_cells: u64,
+        volume: f64,
+    }
+
     unsafe extern "C++" {
         include!("crownshape/cpp/crownshape.h");
 
@@ -65,6 +72,7 @@ mod ffi {
         fn alpha_shape_regular_facets(xyz: &[f64], sq_alpha: f64) -> Result<Vec<u32>>;
         fn bench_delaunay(xyz: &[f64], threads: u32) -> Result<f64>;
         fn bench_alpha_shape(xyz: &[f64]) -> Result<AlphaShapeBench>;
+        fn alpha_shape_optimal_solid(xyz: &[f64]) -> Result<AlphaShapeSolid>;
     }
 }
 
@@ -211,6 +219,27 @@ pub fn alpha_shape_regular_facets(
 #[cfg(feature = "cgal")]
 pub fn alpha_shape_optimal_sq_alpha(points: &[DVec3]) -> Result<f64, TriangulationError> {
     bench_cgal_alpha_shape(points).map(|b| b.optimal_sq_alpha)
+}
+
+/// Test oracle: CGAL's own solid at `find_optimal_alpha(1)` (`Alpha_shape_3`, REGULARIZED, exact
+/// comparisons), classified by CGAL: its squared alpha, number of `INTERIOR` cells and their total
+/// volume.
+#[cfg(feature = "cgal")]
+pub fn alpha_shape_optimal_solid(points: &[DVec3]) -> Result<OptimalSolid, TriangulationError> {
+    let s = ffi::alpha_shape_optimal_solid(&interleave(points)).map_err(backend_error)?;
+    Ok(OptimalSolid {
+        sq_alpha: s.sq_alpha,
+        interior_cells: s.interior_cells as usize,
+        volume: s.volume,
+    })
+}
+
+/// What [`alpha_shape_optimal_solid`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptimalSolid {
+    pub sq_alpha: f64,
+    pub interior_cells: usize,
+    pub volume: f64,
 }
 
 /// `0` means all cores.

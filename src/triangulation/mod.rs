@@ -25,9 +25,11 @@ mod rust;
 mod tets;
 
 #[cfg(feature = "cgal")]
-pub use cgal::{alpha_shape_optimal_sq_alpha, alpha_shape_regular_facets};
 pub use cgal::{
-    bench_cgal_alpha_shape, bench_cgal_delaunay, AlphaShapeTiming, CgalTriangulator,
+    alpha_shape_optimal_solid, alpha_shape_optimal_sq_alpha, alpha_shape_regular_facets,
+};
+pub use cgal::{
+    bench_cgal_alpha_shape, bench_cgal_delaunay, AlphaShapeTiming, CgalTriangulator, OptimalSolid,
     PARALLEL_MIN_POINTS,
 };
 pub use check::check_invariants;
