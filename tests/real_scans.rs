@@ -1,17 +1,17 @@
 //! The default reconstruction on every shared real scan: a closed, outward-oriented, edge- and
 //! vertex-manifold mesh, free of self-intersections, enclosing every input point, whose faces are
 //! exactly CGAL `Alpha_shape_3`'s REGULAR facets at the reported alpha; and the exact search's
-//! alpha is never larger than the paper's bisection's.
+//! alpha is never larger than the paper's bisection's. The local method's crown passes the same
+//! checks.
 #![cfg(feature = "cgal")]
 
 mod common;
 
 use std::time::Instant;
 
+use common::crown_check::assert_valid_crown;
 use common::data::{scan, NAMED_SCANS, OTHER_SCANS};
-use common::mesh_check::check_mesh;
-use common::self_intersection::find_self_intersections;
-use crownshape::alpha_search::{exact_from, Criterion, Start};
+use crownshape::alpha_search::{exact_from, Criterion, LocalOptions, Start};
 use crownshape::pipeline::{prepare, Search};
 use crownshape::points::read_points;
 use crownshape::triangulation::alpha_shape_regular_facets;
@@ -28,52 +28,8 @@ fn verify_scan(name: &str) {
     let found = &crown.found;
     let seconds = clock.elapsed().as_secs_f64();
 
-    // The library's own report.
-    assert!(found.valid, "{name}: {:?}", found.report);
-    assert!(found.report.is_valid_crown(), "{name}: {:?}", found.report);
-    assert_eq!(found.report.uncovered_points, 0, "{name}");
-    assert!(found.report.genus.is_some(), "{name}");
-    assert_eq!(found.report.faces, crown.faces.len(), "{name}");
-
-    // Independently, on the mesh as written: vertices in input coordinates.
-    let vertices: Vec<_> = crown
-        .vertex_points
-        .iter()
-        .map(|&i| prepared.original(i))
-        .collect();
-    for (&i, v) in crown.vertex_points.iter().zip(&vertices) {
-        let bits = |p: glam::DVec3| p.to_array().map(f64::to_bits);
-        assert_eq!(
-            bits(*v),
-            bits(cloud.points[i as usize]),
-            "{name}: point {i} moved"
-        );
-    }
-    let check = check_mesh(&vertices, &crown.faces);
-    assert!(check.is_closed_oriented_manifold(), "{name}: {check:?}");
-    let rel = (check.signed_volume - crown.volume).abs() / crown.volume;
-    assert!(
-        rel < 1e-6,
-        "{name}: enclosed volume {} vs cells {}",
-        check.signed_volume,
-        crown.volume
-    );
-    let hits = find_self_intersections(&vertices, &crown.faces, 5);
-    assert!(hits.is_empty(), "{name}: self-intersecting faces {hits:?}");
-
-    // Every input point is a vertex of an interior cell: inside the closed solid.
+    assert_valid_crown(name, &prepared, &crown, &cloud.points);
     let t = &prepared.triangulation;
-    let mut covered = vec![false; t.num_vertices()];
-    for (cell, &inside) in t.cells.iter().zip(&found.interior) {
-        if inside {
-            for &v in cell {
-                covered[v as usize] = true;
-            }
-        }
-    }
-    for (p, &v) in t.vertex_of_point.iter().enumerate() {
-        assert!(covered[v as usize], "{name}: point {p} outside the crown");
-    }
 
     // CGAL's own alpha shape at the same (squared) alpha has exactly these faces.
     let sq_alpha = prepared.radii.squared_alpha_for(t, found.alpha);
@@ -118,6 +74,32 @@ fn verify_scan(name: &str) {
         "{name}: exact {} > bisect {}",
         found.alpha,
         bisected.found.alpha
+    );
+    // The local method: a valid crown too, with faces carrying local alphas >= alpha0.
+    let local = prepared.local(LocalOptions::default());
+    assert_valid_crown(
+        &format!("{name} (local)"),
+        &prepared,
+        &local.crown,
+        &cloud.points,
+    );
+    let face_alpha = local.crown.face_alpha.as_ref().unwrap();
+    assert_eq!(face_alpha.len(), local.crown.faces.len(), "{name}");
+    assert!(
+        face_alpha.iter().all(|&a| a >= local.local.alpha0),
+        "{name}"
+    );
+    eprintln!(
+        "{name} (local): alpha0 {:.6}, {} cells added, {} removed, {} cavity cells, {} faces, \
+         volume {:.4} (global {:.4}), genus {:?}",
+        local.local.alpha0,
+        local.local.added,
+        local.local.removed,
+        local.local.cavity_cells,
+        local.crown.faces.len(),
+        local.crown.volume,
+        crown.volume,
+        local.crown.found.report.genus
     );
     eprintln!(
         "{name}: {} points, alpha {:.6} (bisect {:.6}), {} boundary points, {} faces, volume {:.4}, genus {:?}, {:.2} s",
