@@ -1,0 +1,211 @@
+//! The local method against its targets: on the four named scans its volume against CGAL's own
+//! `find_optimal_alpha(1)` solid (at most 1.05 on the leaf-on trees, 1.20 on the leafless ones),
+//! its stability under +-0.5 mm jitter (volume moves less than 1%), and on seeded synthetic
+//! clouds of many kinds a valid crown every time. (Validity on every shared scan is in
+//! `real_scans.rs`, beside the global method's.)
+
+mod common;
+
+use common::crown_check::assert_valid_crown;
+use crownshape::alpha_search::{Alpha0, LocalOptions};
+use crownshape::pipeline::prepare;
+use crownshape::synthetic::SplitMix64;
+use crownshape::triangulation::Backend;
+use glam::DVec3;
+
+#[cfg(feature = "cgal")]
+mod scans {
+    use super::*;
+    use common::data::scan;
+    use crownshape::points::read_points;
+    use crownshape::triangulation::alpha_shape_optimal_solid;
+
+    /// The four named scans with their volume bound: leaf-on 1.05, leafless 1.20.
+    const TARGETS: [(&str, f64); 4] = [
+        ("rtls_pc_tree_leafon.txt", 1.05),
+        ("adtree_lille_2.xyz", 1.05),
+        ("treegraph_wood38m_leafoff.txt", 1.20),
+        ("archi_tree1_leafoff.las", 1.20),
+    ];
+
+    #[test]
+    fn volume_against_cgal_optimal_solid() {
+        for (name, bound) in TARGETS {
+            let Some(path) = scan(name) else { return };
+            let cloud = read_points(&path).unwrap();
+            let prepared = prepare(&cloud.points, Backend::Cgal).unwrap();
+            let local = prepared.local(LocalOptions::default());
+            assert!(local.crown.found.valid, "{name}");
+            let cgal = alpha_shape_optimal_solid(&prepared.recentred.points).unwrap();
+            let ratio = local.crown.volume / cgal.volume;
+            eprintln!(
+                "{name}: local volume {:.3}, CGAL optimal solid {:.3} (alpha {:.4}, {} cells): \
+                 ratio {ratio:.3}",
+                local.crown.volume,
+                cgal.volume,
+                cgal.sq_alpha.sqrt(),
+                cgal.interior_cells
+            );
+            assert!(cgal.volume > 0.0, "{name}");
+            assert!(ratio <= bound, "{name}: ratio {ratio} above {bound}");
+        }
+    }
+
+    fn jittered(points: &[DVec3], seed: u64) -> Vec<DVec3> {
+        let mut rng = SplitMix64(seed);
+        let mut j = || rng.range(-0.0005, 0.0005);
+        points
+            .iter()
+            .map(|p| *p + DVec3::new(j(), j(), j()))
+            .collect()
+    }
+
+    #[test]
+    fn jitter_of_half_a_millimetre_moves_the_volume_less_than_one_percent() {
+        for (name, _) in TARGETS {
+            let Some(path) = scan(name) else { return };
+            let cloud = read_points(&path).unwrap();
+            let volume = |points: &[DVec3]| {
+                let prepared = prepare(points, Backend::Cgal).unwrap();
+                let local = prepared.local(LocalOptions::default());
+                assert!(local.crown.found.valid, "{name}");
+                local.crown.volume
+            };
+            let base = volume(&cloud.points);
+            for seed in 1..=5 {
+                let v = volume(&jittered(&cloud.points, seed));
+                let change = (v - base).abs() / base;
+                eprintln!("{name}: seed {seed}: volume {v:.3} against {base:.3}, {change:.4}");
+                assert!(
+                    change < 0.01,
+                    "{name}: seed {seed} moved the volume by {change}"
+                );
+            }
+        }
+    }
+}
+
+/// Seeded synthetic clouds of several kinds.
+fn cloud(kind: usize, seed: u64) -> Vec<DVec3> {
+    let mut rng = SplitMix64(seed);
+    let n = 200 + rng.below(1800) as usize;
+    let mut u = || rng.unit();
+    (0..n)
+        .map(|i| match kind {
+            // uniform in a box
+            0 => DVec3::new(u(), u(), u() * 0.5),
+            // a noisy sphere shell
+            1 => {
+                let (z, phi) = (2.0 * u() - 1.0, std::f64::consts::TAU * u());
+                let r = (1.0 - z * z).sqrt();
+                DVec3::new(r * phi.cos(), r * phi.sin(), z) * (1.0 + 0.05 * u())
+            }
+            // three clusters far apart, of different densities
+            2 => {
+                let c = [
+                    DVec3::ZERO,
+                    DVec3::new(5.0, 0.0, 0.0),
+                    DVec3::new(0.0, 7.0, 3.0),
+                ][i % 3];
+                c + DVec3::new(u(), u(), u()) * (1.0 + (i % 3) as f64)
+            }
+            // a "tree": a noisy stem and branches as line segments, plus a blob of leaves
+            3 => {
+                let t = u();
+                match i % 4 {
+                    0 => DVec3::new(0.02 * u(), 0.02 * u(), 3.0 * t),
+                    1 => DVec3::new(t, 0.3 * t, 2.0 + t) + DVec3::splat(0.03 * u()),
+                    2 => DVec3::new(-0.8 * t, t, 2.5 + 0.5 * t) + DVec3::splat(0.03 * u()),
+                    _ => {
+                        DVec3::new(0.0, 0.0, 3.2)
+                            + DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 1.5
+                    }
+                }
+            }
+            // a nearly flat slab with a few points off it, on a coarse grid (many ties)
+            _ => DVec3::new(
+                (u() * 20.0).floor() / 20.0,
+                (u() * 20.0).floor() / 20.0,
+                if i % 17 == 0 {
+                    u()
+                } else {
+                    0.01 * (u() * 4.0).floor()
+                },
+            ),
+        })
+        .collect()
+}
+
+#[test]
+fn local_crown_is_valid_on_seeded_synthetic_clouds() {
+    let backend = if cfg!(feature = "cgal") {
+        Backend::Cgal
+    } else {
+        Backend::Rust
+    };
+    let mut cases = 0;
+    for kind in 0..5 {
+        for seed in 0..8u64 {
+            let points = cloud(kind, 1000 * kind as u64 + seed);
+            let Ok(prepared) = prepare(&points, backend) else {
+                continue;
+            };
+            let spacing = crownshape::alpha_search::local::median_spacing(
+                &prepared.triangulation,
+                &prepared.complex,
+                &prepared.recentred.points,
+            );
+            for (alpha0, keep_cavities, shrink) in [
+                (Alpha0::DEFAULT, false, true),
+                (Alpha0::Given(spacing), false, true),
+                (Alpha0::Given(2.0 * spacing), true, false),
+                (Alpha0::Quantile(0.5), false, false),
+            ] {
+                let options = LocalOptions {
+                    alpha0,
+                    keep_cavities,
+                    shrink,
+                    ..LocalOptions::default()
+                };
+                let local = prepared.local(options);
+                let what = format!("kind {kind}, seed {seed}, {options:?}");
+                assert_valid_crown(&what, &prepared, &local.crown, &points);
+                if !keep_cavities {
+                    // One outer surface per solid piece: no inner shells.
+                    assert!(
+                        local.crown.found.report.components
+                            <= solid_pieces(&prepared, &local.crown.found.interior),
+                        "{what}"
+                    );
+                }
+                cases += 1;
+            }
+        }
+    }
+    assert!(cases >= 150, "only {cases} cases ran");
+}
+
+/// Connected pieces of the solid (interior cells joined through facets).
+fn solid_pieces(prepared: &crownshape::pipeline::Prepared, interior: &[bool]) -> usize {
+    let t = &prepared.triangulation;
+    let mut seen = vec![false; t.num_cells()];
+    let mut pieces = 0;
+    for start in 0..t.num_cells() {
+        if !interior[start] || seen[start] {
+            continue;
+        }
+        pieces += 1;
+        seen[start] = true;
+        let mut stack = vec![start];
+        while let Some(c) = stack.pop() {
+            for &n in &t.neighbors[c] {
+                let n = n as usize;
+                if n < t.num_cells() && interior[n] && !seen[n] {
+                    seen[n] = true;
+                    stack.push(n);
+                }
+            }
+        }
+    }
+    pieces
+}
