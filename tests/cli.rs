@@ -319,3 +319,122 @@ fn spectrum_prints_the_curve_and_writes_csv() {
     assert_eq!(rows[at][3], json["faces"].to_string());
     assert!(rows[..at].iter().all(|r| r[1] == "false"));
 }
+
+#[test]
+fn local_method_writes_face_alphas_and_reports_what_it_did() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("local.ply");
+    let report = dir.path().join("local.json");
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "--method",
+        "local",
+        "-o",
+        s(&mesh),
+        "--report",
+        s(&report),
+        "--ascii",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    let err = stderr(&o);
+    for part in ["method local", "alpha0", "cells added", "global alpha"] {
+        assert!(err.contains(part), "{part}: {err}");
+    }
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(json["valid"], true);
+    assert_eq!(json["search"]["method"], "local");
+    assert!(json["alpha_squared"].is_null(), "no alpha shape: {json}");
+    let local = &json["local"];
+    let alpha0 = local["alpha0"].as_f64().unwrap();
+    assert!(alpha0 > 0.0);
+    assert_eq!(json["alpha"].as_f64().unwrap(), alpha0);
+    for key in [
+        "start_cells",
+        "cells_added",
+        "cells_removed",
+        "cavity_cells",
+    ] {
+        assert!(local[key].as_u64().is_some(), "{key}: {local}");
+    }
+    let faces = json["faces"].as_u64().unwrap();
+    let histogram = local["face_alpha_histogram"].as_array().unwrap();
+    let binned: u64 = histogram.iter().map(|b| b["faces"].as_u64().unwrap()).sum();
+    assert_eq!(binned, faces);
+    assert_eq!(histogram[0]["from"].as_f64().unwrap(), alpha0);
+    let global = &local["global"];
+    let ratio = global["volume_ratio"].as_f64().unwrap();
+    let volume = json["volume"].as_f64().unwrap();
+    approx::assert_relative_eq!(
+        ratio,
+        volume / global["volume"].as_f64().unwrap(),
+        max_relative = 1e-12
+    );
+
+    // The ASCII PLY carries one alpha per face, none below alpha0, the largest as reported.
+    let text = std::fs::read_to_string(&mesh).unwrap();
+    assert!(text.contains("property double alpha"), "{text:.400}");
+    let (head, body) = text.split_once("end_header\n").unwrap();
+    let vertices: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let alphas: Vec<f64> = body
+        .lines()
+        .skip(vertices)
+        .map(|l| l.split_whitespace().last().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(alphas.len() as u64, faces);
+    assert!(alphas.iter().all(|&a| a >= alpha0));
+    let max = alphas.iter().copied().fold(0.0, f64::max);
+    assert_eq!(max, local["max_face_alpha"].as_f64().unwrap());
+
+    // A given alpha0 is used as given.
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "--method",
+        "local",
+        "--alpha0",
+        "0.5",
+        "-o",
+        s(&mesh),
+        "--report",
+        s(&report),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(json["local"]["alpha0"].as_f64(), Some(0.5));
+}
+
+#[test]
+fn method_options_are_refused_where_they_do_not_apply() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("m.ply");
+    let input = sample();
+    for (args, named) in [
+        (vec!["--method", "local", "--alpha", "1"], "--alpha"),
+        (
+            vec!["--method", "local", "--single-component"],
+            "--single-component",
+        ),
+        (vec!["--method", "local", "--search", "bisect"], "--search"),
+        (vec!["--alpha0", "1"], "--alpha0"),
+        (vec!["--keep-cavities"], "--keep-cavities"),
+        (vec!["--method", "local", "--alpha0=0"], "--alpha0"),
+    ] {
+        let mut all = vec!["reconstruct", s(&input), "-o", s(&mesh)];
+        all.extend(args.iter().copied());
+        let o = run(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(named), "{args:?}: {}", stderr(&o));
+        assert!(!mesh.exists(), "{args:?} wrote a mesh");
+    }
+}
