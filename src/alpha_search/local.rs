@@ -142,7 +142,7 @@ pub fn median_spacing(t: &Triangulation, complex: &Complex, points: &[glam::DVec
 }
 
 /// Vertices sampled by [`median_spacing`].
-pub const SPACING_SAMPLE: usize = 20_000;
+pub const SPACING_SAMPLE: usize = 4096;
 
 /// Options of the local method.
 #[derive(Debug, Clone, Copy, PartialEq)]

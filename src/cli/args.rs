@@ -152,6 +152,9 @@ pub enum BenchPart {
     AlphaShape,
     /// crownshape end to end: read, triangulate, exact search, write.
     Crownshape,
+    /// The local method's repair (alpha0, defects, repair, cavities, shrink) and its final
+    /// manifold test, on a prepared triangulation.
+    Local,
 }
 
 #[derive(Debug, Args)]

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use crownshape::alpha_search::Criterion;
+use crownshape::alpha_search::{Criterion, LocalOptions};
 use crownshape::output::{write_mesh, WriteOptions};
 use crownshape::pipeline::{prepare_with, Search};
 use crownshape::points::{read_points, recentre};
@@ -167,6 +167,30 @@ pub fn run(a: BenchArgs) -> Result<()> {
                             alpha_shape,
                         )?;
                     }
+                }
+            }
+            if want(BenchPart::Local) {
+                let prepared = prepare_with(&points, Backend::Cgal, 0)?;
+                let (mut repair, mut check) = (Vec::new(), Vec::new());
+                for _ in 0..runs {
+                    let l = prepared.local(LocalOptions::default()).local;
+                    repair.push(l.start_s + l.repair_s);
+                    check.push(l.check_s);
+                }
+                for (what, xs) in [
+                    ("local method: alpha0 and repair", &mut repair),
+                    ("local method: full manifold test of the result", &mut check),
+                ] {
+                    let m = median(xs);
+                    row(
+                        &mut out,
+                        what,
+                        "cgal",
+                        default_threads(),
+                        m,
+                        delaunay_1,
+                        f64::NAN,
+                    )?;
                 }
             }
             out.flush()?;

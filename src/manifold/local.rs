@@ -63,72 +63,82 @@ fn parts_of(
     parent: &mut Vec<u32>,
 ) -> VertexParts {
     if star.len() < 64 {
-        parts_of_small(star, interior, adjacent)
+        parts_of_64(star, interior, adjacent)
+    } else if star.len() < 128 {
+        parts_of_128(star, interior, adjacent)
     } else {
         parts_of_large(star, interior, adjacent, parent)
     }
 }
 
-/// [`parts_of`] for stars of fewer than 64 cells: the nodes (the cells, then the infinite side
-/// as node `n`) are bits of a `u64`, and each piece is grown by a breadth-first search over masks.
-fn parts_of_small(star: &[u32], interior: &[bool], adjacent: &[[u32; 3]]) -> VertexParts {
-    let n = star.len();
-    let infinite = 1u64 << n;
-    let mut inside = 0u64;
-    for (k, &c) in star.iter().enumerate() {
-        if interior[c as usize] {
-            inside |= 1 << k;
-        }
-    }
-    // Neighbours of each node through a facet through the vertex.
-    let mut adj = [0u64; 64];
-    let mut hull = 0u64;
-    for (k, a) in adjacent.iter().enumerate() {
-        for &j in a {
-            if j == HULL {
-                hull |= 1 << k;
-            } else {
-                adj[k] |= 1 << j;
-            }
-        }
-    }
-    let mut outside = !inside & (infinite - 1);
-    if hull != 0 {
-        // The infinite side touches every cell with a hull facet through the vertex.
-        adj[n] = hull;
-        for (k, a) in adj.iter_mut().enumerate().take(n) {
-            if hull >> k & 1 == 1 {
-                *a |= infinite;
-            }
-        }
-        outside |= infinite;
-    }
-    let pieces = |mut left: u64| -> u32 {
-        let kind = left;
-        let mut count = 0;
-        while left != 0 {
-            count += 1;
-            let mut frontier = left & left.wrapping_neg();
-            left &= !frontier;
-            while frontier != 0 {
-                let mut next = 0u64;
-                let mut f = frontier;
-                while f != 0 {
-                    let b = f.trailing_zeros() as usize;
-                    f &= f - 1;
-                    next |= adj[b];
+/// Defines a [`parts_of`] for stars of fewer than `$n` cells whose nodes (the cells, then the
+/// infinite side as node `n`) are the bits of a `$bits`; each piece is grown by a breadth-first
+/// search over masks.
+macro_rules! parts_of_bits {
+    ($name:ident, $bits:ty, $n:expr) => {
+        fn $name(star: &[u32], interior: &[bool], adjacent: &[[u32; 3]]) -> VertexParts {
+            let n = star.len();
+            let infinite = (1 as $bits) << n;
+            let mut inside: $bits = 0;
+            for (k, &c) in star.iter().enumerate() {
+                if interior[c as usize] {
+                    inside |= 1 << k;
                 }
-                frontier = next & left & kind;
-                left &= !frontier;
+            }
+            // Neighbours of each node through a facet through the vertex.
+            let mut adj: [$bits; $n] = [0; $n];
+            let mut hull: $bits = 0;
+            for (k, a) in adjacent.iter().enumerate() {
+                for &j in a {
+                    if j == HULL {
+                        hull |= 1 << k;
+                    } else {
+                        adj[k] |= 1 << j;
+                    }
+                }
+            }
+            let mut outside = !inside & (infinite - 1);
+            if hull != 0 {
+                // The infinite side touches every cell with a hull facet through the vertex.
+                adj[n] = hull;
+                for (k, a) in adj.iter_mut().enumerate().take(n) {
+                    if hull >> k & 1 == 1 {
+                        *a |= infinite;
+                    }
+                }
+                outside |= infinite;
+            }
+            let pieces = |mut left: $bits| -> u32 {
+                let kind = left;
+                let mut count = 0;
+                while left != 0 {
+                    count += 1;
+                    let mut frontier = left & left.wrapping_neg();
+                    left &= !frontier;
+                    while frontier != 0 {
+                        let mut next = (0 as $bits);
+                        let mut f = frontier;
+                        while f != 0 {
+                            let b = f.trailing_zeros() as usize;
+                            f &= f - 1;
+                            next |= adj[b];
+                        }
+                        frontier = next & left & kind;
+                        left &= !frontier;
+                    }
+                }
+                count
+            };
+            VertexParts {
+                interior: pieces(inside),
+                exterior: pieces(outside),
             }
         }
-        count
     };
-    VertexParts {
-        interior: pieces(inside),
-        exterior: pieces(outside),
-    }
 }
+
+parts_of_bits!(parts_of_64, u64, 64);
+parts_of_bits!(parts_of_128, u128, 128);
 
 /// [`parts_of`] by union-find, for stars of any size.
 fn parts_of_large(
@@ -425,6 +435,15 @@ mod tests {
                 );
                 assert_eq!(p.interior == 0, !covered);
                 pinched += usize::from(!p.is_manifold() && covered);
+                // The three ways of counting pieces agree wherever they apply.
+                let star = k.star(v);
+                let mut adjacent = Vec::new();
+                star_adjacency(&t, star, v, &mut adjacent);
+                let large = parts_of_large(star, &interior, &adjacent, &mut Vec::new());
+                assert_eq!(parts_of_128(star, &interior, &adjacent), large);
+                if star.len() < 64 {
+                    assert_eq!(parts_of_64(star, &interior, &adjacent), large);
+                }
             }
             // The sets are random enough to exercise the failing side too.
             assert!(pinched > 0, "density {density}");
