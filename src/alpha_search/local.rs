@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::classification::{neighbour_interior, Radii};
-use crate::manifold::local::{vertex_parts, LocalStars, StarScratch};
+use crate::manifold::local::LocalStars;
 use crate::manifold::{self, ManifoldReport};
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
@@ -347,10 +347,12 @@ impl<'a> Repair<'a> {
     /// Queue every defective vertex of the current interior set.
     fn seed(&mut self) {
         let (t, complex, interior) = (self.t, self.complex, &self.interior);
-        self.known = (0..t.num_vertices() as u32)
-            .into_par_iter()
-            .map_init(StarScratch::default, |s, v| {
-                if vertex_parts(t, complex, interior, v, s).is_manifold() {
+        self.known = self
+            .stars
+            .survey(t, complex, interior)
+            .into_iter()
+            .map(|p| {
+                if p.is_manifold() {
                     Known::Clean
                 } else {
                     Known::Defective

@@ -12,6 +12,8 @@
 //! [`LocalStars`] keeps the facet adjacency of each star it has tested, so a repeated test reads
 //! the star, that adjacency and the interior flags, and no cell array.
 
+use rayon::prelude::*;
+
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
 /// How the star of a vertex splits into interior and exterior pieces.
@@ -195,12 +197,11 @@ fn parts_of_large(
 }
 
 /// The pieces of a star whose cells are all of one kind, without its adjacency: `None` if it
-/// has both kinds.
+/// has both kinds. `on_hull` says whether the vertex is on the convex hull.
 fn uniform_parts(
-    t: &Triangulation,
     star: &[u32],
     interior: &[bool],
-    v: u32,
+    on_hull: impl FnOnce() -> bool,
 ) -> Option<VertexParts> {
     let inside = star.iter().filter(|&&c| interior[c as usize]).count();
     if inside == 0 {
@@ -212,13 +213,17 @@ fn uniform_parts(
     if inside < star.len() {
         return None;
     }
-    let on_hull = star.iter().any(|&c| {
-        let c = c as usize;
-        (0..4).any(|i| t.cells[c][i] != v && t.neighbors[c][i] == NO_CELL)
-    });
     Some(VertexParts {
         interior: 1,
-        exterior: u32::from(on_hull),
+        exterior: u32::from(on_hull()),
+    })
+}
+
+/// Whether `v` is on a hull facet, read off its star.
+fn star_on_hull(t: &Triangulation, star: &[u32], v: u32) -> bool {
+    star.iter().any(|&c| {
+        let c = c as usize;
+        (0..4).any(|i| t.cells[c][i] != v && t.neighbors[c][i] == NO_CELL)
     })
 }
 
@@ -238,7 +243,7 @@ pub fn vertex_parts(
     scratch: &mut StarScratch,
 ) -> VertexParts {
     let star = complex.star(v);
-    if let Some(p) = uniform_parts(t, star, interior, v) {
+    if let Some(p) = uniform_parts(star, interior, || star_on_hull(t, star, v)) {
         return p;
     }
     scratch.adjacent.clear();
@@ -254,14 +259,29 @@ pub struct LocalStars {
     /// Where each vertex's adjacency starts in `adjacent` (`u32::MAX`: not yet worked out).
     start: Vec<u32>,
     adjacent: Vec<[u32; 3]>,
+    /// Whether each vertex is on the convex hull.
+    on_hull: Vec<bool>,
     parent: Vec<u32>,
 }
 
 impl LocalStars {
     pub fn new(t: &Triangulation) -> LocalStars {
+        let mut on_hull = vec![false; t.num_vertices()];
+        for (cell, nb) in t.cells.iter().zip(&t.neighbors) {
+            for (i, &n) in nb.iter().enumerate() {
+                if n == NO_CELL {
+                    for (j, &v) in cell.iter().enumerate() {
+                        if j != i {
+                            on_hull[v as usize] = true;
+                        }
+                    }
+                }
+            }
+        }
         LocalStars {
             start: vec![u32::MAX; t.num_vertices()],
             adjacent: Vec::new(),
+            on_hull,
             parent: Vec::new(),
         }
     }
@@ -275,7 +295,7 @@ impl LocalStars {
         v: u32,
     ) -> VertexParts {
         let star = complex.star(v);
-        if let Some(p) = uniform_parts(t, star, interior, v) {
+        if let Some(p) = uniform_parts(star, interior, || self.on_hull[v as usize]) {
             return p;
         }
         let mut at = self.start[v as usize];
@@ -286,6 +306,43 @@ impl LocalStars {
         }
         let adjacent = &self.adjacent[at as usize..at as usize + star.len()];
         parts_of(star, interior, adjacent, &mut self.parent)
+    }
+
+    /// [`LocalStars::parts`] of every vertex, in parallel, keeping the adjacency of every star
+    /// that has both kinds of cells (the ones a repair will look at again).
+    pub fn survey(
+        &mut self,
+        t: &Triangulation,
+        complex: &Complex,
+        interior: &[bool],
+    ) -> Vec<VertexParts> {
+        let this = &*self;
+        let found: Vec<(VertexParts, Option<Vec<[u32; 3]>>)> = (0..t.num_vertices() as u32)
+            .into_par_iter()
+            .map_init(Vec::new, |parent, v| {
+                let star = complex.star(v);
+                if let Some(p) = uniform_parts(star, interior, || this.on_hull[v as usize]) {
+                    return (p, None);
+                }
+                let at = this.start[v as usize];
+                if at != u32::MAX {
+                    let adjacent = &this.adjacent[at as usize..at as usize + star.len()];
+                    return (parts_of(star, interior, adjacent, parent), None);
+                }
+                let mut adjacent = Vec::with_capacity(star.len());
+                star_adjacency(t, star, v, &mut adjacent);
+                (parts_of(star, interior, &adjacent, parent), Some(adjacent))
+            })
+            .collect();
+        let mut parts = Vec::with_capacity(found.len());
+        for (v, (p, adjacent)) in found.into_iter().enumerate() {
+            if let Some(a) = adjacent {
+                self.start[v] = self.adjacent.len() as u32;
+                self.adjacent.extend_from_slice(&a);
+            }
+            parts.push(p);
+        }
+        parts
     }
 
     /// The exterior cells of the star of `v` that share a facet through `v` with an interior
