@@ -62,6 +62,7 @@ fn options(alpha0: Alpha0) -> LocalOptions {
     LocalOptions {
         alpha0,
         shrink: std::env::var_os("CROWNSHAPE_NO_SHRINK").is_none(),
+        carve: std::env::var_os("CROWNSHAPE_CARVE").is_some(),
         lookahead: std::env::var("CROWNSHAPE_LOOKAHEAD")
             .ok()
             .and_then(|s| s.parse().ok())

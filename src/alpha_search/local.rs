@@ -152,6 +152,8 @@ pub struct LocalOptions {
     pub keep_cavities: bool,
     /// Take out added cells that the final shape no longer needs.
     pub shrink: bool,
+    /// Before repairing, take out start cells where that lowers the defect count.
+    pub carve: bool,
     /// Among the smallest this many exterior cells around a defect, prefer one that lowers the
     /// local defect count (1: always the smallest).
     pub lookahead: usize,
@@ -163,6 +165,7 @@ impl Default for LocalOptions {
             alpha0: Alpha0::DEFAULT,
             keep_cavities: false,
             shrink: true,
+            carve: false,
             lookahead: 1,
         }
     }
@@ -183,6 +186,8 @@ pub struct LocalFound {
     pub removed: usize,
     /// Exterior cells filled because they were cut off from the outside.
     pub cavity_cells: usize,
+    /// Start cells taken out before the repair ([`LocalOptions::carve`]).
+    pub carved: usize,
     /// Defective vertices repaired (queue entries that led to an added cell).
     pub repairs: usize,
     /// Rounds of repair, fill and shrink (a round ends with the full manifold test).
@@ -394,6 +399,57 @@ impl<'a> Repair<'a> {
         cavity.len()
     }
 
+    /// Take out start cells around defective vertices, largest first, where that strictly lowers
+    /// the number of defective vertices of the cell and leaves every point covered. Returns how
+    /// many went.
+    fn carve(&mut self) -> usize {
+        let t = self.t;
+        let r = &self.radii.cell;
+        let bad: Vec<u32> = (0..t.num_vertices() as u32)
+            .filter(|&v| self.known[v as usize] == Known::Defective)
+            .collect();
+        let mut carved = 0;
+        let mut cells = Vec::new();
+        for v in bad {
+            if !self.defective(v) {
+                continue;
+            }
+            cells.clear();
+            cells.extend(
+                self.complex
+                    .star(v)
+                    .iter()
+                    .copied()
+                    .filter(|&c| self.interior[c as usize] && !self.added[c as usize]),
+            );
+            cells
+                .sort_unstable_by(|&x, &y| r[y as usize].total_cmp(&r[x as usize]).then(y.cmp(&x)));
+            for &c in &cells {
+                let before = self.local_defects(c);
+                let saved = t.cells[c as usize].map(|w| self.known[w as usize]);
+                self.set(c, false);
+                let covered = t.cells[c as usize].iter().all(|&w| {
+                    self.complex
+                        .star(w)
+                        .iter()
+                        .any(|&d| self.interior[d as usize])
+                });
+                if covered && self.local_defects(c) < before {
+                    carved += 1;
+                    if !self.defective(v) {
+                        break;
+                    }
+                } else {
+                    self.set(c, true);
+                    for (w, kn) in t.cells[c as usize].into_iter().zip(saved) {
+                        self.known[w as usize] = kn;
+                    }
+                }
+            }
+        }
+        carved
+    }
+
     /// Whether the four vertices of cell `c` are all free of defects.
     fn clean(&mut self, c: u32) -> bool {
         let cell = self.t.cells[c as usize];
@@ -473,6 +529,7 @@ pub fn local(
     };
     let mut cavity_cells = 0;
     let mut removed = 0;
+    let mut carved = 0;
     // Repair, fill, shrink, check. Filling cavities and the shrink keep a manifold a manifold,
     // so a second round runs only if the full check disagrees (it has not on any input tried).
     let mut report;
@@ -481,6 +538,11 @@ pub fn local(
         rounds += 1;
         let clock = std::time::Instant::now();
         repair.seed();
+        if options.carve && rounds == 1 {
+            carved += repair.carve();
+            repair.heap.clear();
+            repair.seed();
+        }
         repair.run();
         if !options.keep_cavities {
             cavity_cells += repair.fill_cavities();
@@ -519,6 +581,7 @@ pub fn local(
         added,
         removed,
         cavity_cells,
+        carved,
         repairs: repair.repairs,
         rounds,
         vertex_alpha,

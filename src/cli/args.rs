@@ -117,6 +117,10 @@ pub struct ReconstructArgs {
     /// needs.
     #[arg(long)]
     pub no_shrink: bool,
+    /// Local method: before repairing, take out start cells where that lowers the defect count
+    /// (a little tighter, less stable under noise; see docs/LOCAL_ALPHA.md).
+    #[arg(long)]
+    pub carve: bool,
     /// Write PLY as ASCII instead of binary.
     #[arg(long)]
     pub ascii: bool,

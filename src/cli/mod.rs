@@ -189,6 +189,7 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
                 (a.alpha0.is_some(), "--alpha0"),
                 (a.keep_cavities, "--keep-cavities"),
                 (a.no_shrink, "--no-shrink"),
+                (a.carve, "--carve"),
             ] {
                 if given {
                     bail!(UsageError(format!("{name} applies to --method local")));
@@ -217,6 +218,7 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
                 alpha0,
                 keep_cavities: a.keep_cavities,
                 shrink: !a.no_shrink,
+                carve: a.carve,
                 ..LocalOptions::default()
             })
         }

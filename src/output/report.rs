@@ -96,6 +96,8 @@ pub struct LocalReport {
     pub cells_removed: usize,
     /// Cells of internal cavities filled.
     pub cavity_cells: usize,
+    /// Start cells taken out before the repair (`--carve`).
+    pub cells_carved: usize,
     pub repairs: usize,
     pub rounds: usize,
     pub repair_s: f64,
@@ -223,6 +225,7 @@ impl Report {
             cells_added: l.added,
             cells_removed: l.removed,
             cavity_cells: l.cavity_cells,
+            cells_carved: l.carved,
             repairs: l.repairs,
             rounds: l.rounds,
             repair_s: l.repair_s,
