@@ -155,22 +155,36 @@ fn local_crown_is_valid_on_seeded_synthetic_clouds() {
                 &prepared.complex,
                 &prepared.recentred.points,
             );
-            for (alpha0, keep_cavities, shrink) in [
-                (Alpha0::DEFAULT, false, true),
-                (Alpha0::Given(spacing), false, true),
-                (Alpha0::Given(2.0 * spacing), true, false),
-                (Alpha0::Quantile(0.5), false, false),
+            let base = LocalOptions::default();
+            for options in [
+                base,
+                LocalOptions {
+                    alpha0: Alpha0::Given(spacing),
+                    ..base
+                },
+                LocalOptions {
+                    alpha0: Alpha0::Given(2.0 * spacing),
+                    keep_cavities: true,
+                    shrink: false,
+                    ..base
+                },
+                LocalOptions {
+                    alpha0: Alpha0::Quantile(0.5),
+                    shrink: false,
+                    carve: true,
+                    ..base
+                },
+                LocalOptions {
+                    alpha0: Alpha0::Given(1.5 * spacing),
+                    carve: true,
+                    lookahead: 4,
+                    ..base
+                },
             ] {
-                let options = LocalOptions {
-                    alpha0,
-                    keep_cavities,
-                    shrink,
-                    ..LocalOptions::default()
-                };
                 let local = prepared.local(options);
                 let what = format!("kind {kind}, seed {seed}, {options:?}");
                 assert_valid_crown(&what, &prepared, &local.crown, &points);
-                if !keep_cavities {
+                if !options.keep_cavities {
                     // One outer surface per solid piece: no inner shells.
                     assert!(
                         local.crown.found.report.components
@@ -182,7 +196,7 @@ fn local_crown_is_valid_on_seeded_synthetic_clouds() {
             }
         }
     }
-    assert!(cases >= 150, "only {cases} cases ran");
+    assert!(cases >= 190, "only {cases} cases ran");
 }
 
 /// Connected pieces of the solid (interior cells joined through facets).
