@@ -293,10 +293,22 @@ impl<'a> Repair<'a> {
         if !self.defective(v) {
             return;
         }
-        self.gather_candidates(v);
-        if let Some(&c) = self.candidates.first() {
-            self.heap
-                .push(Reverse((Key(self.radii.cell[c as usize]), v)));
+        self.candidates.clear();
+        self.stars.frontier(
+            self.t,
+            self.complex,
+            &self.interior,
+            v,
+            &mut self.candidates,
+        );
+        let r = &self.radii.cell;
+        let smallest = self
+            .candidates
+            .iter()
+            .map(|&c| r[c as usize])
+            .min_by(f64::total_cmp);
+        if let Some(key) = smallest {
+            self.heap.push(Reverse((Key(key), v)));
         }
     }
 
