@@ -48,6 +48,32 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, opts: &WriteOptions) -> Result<(), W
     })
 }
 
+/// Encodes `mesh` in `format` into any writer, without the file handling of [`write_mesh`] (for
+/// streaming, tests and fuzzing). `name` is only used in errors.
+///
+/// # Errors
+/// The mesh checks of [`write_mesh`] (as [`WriteError`]s naming `name`), and the writer's I/O
+/// error as [`WriteError::Write`].
+pub fn encode_mesh(
+    w: &mut dyn Write,
+    mesh: &Mesh,
+    format: MeshFormat,
+    opts: &WriteOptions,
+    name: &Path,
+) -> Result<(), WriteError> {
+    check_mesh(name, mesh, format)?;
+    let result = match format {
+        MeshFormat::Ply => encode_ply(w, mesh, opts.ascii),
+        MeshFormat::Obj => encode_obj(w, mesh),
+        MeshFormat::Off => encode_off(w, mesh),
+    };
+    result.map_err(|source| WriteError::Write {
+        path: name.to_path_buf(),
+        temp: name.to_path_buf(),
+        source,
+    })
+}
+
 /// Refuses a mesh the file would misrepresent.
 fn check_mesh(path: &Path, mesh: &Mesh, format: MeshFormat) -> Result<(), WriteError> {
     let nv = mesh.vertices.len();

@@ -21,6 +21,6 @@ mod report;
 pub use atomic::{check_target, same_file, write_atomically};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
-pub use mesh::{write_mesh, Mesh};
+pub use mesh::{encode_mesh, write_mesh, Mesh};
 pub use points::write_points;
 pub use report::{IntervalReport, Report, SearchReport, Timings};

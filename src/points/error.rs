@@ -5,6 +5,9 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
+use super::validate::{MAX_COORDINATE, MIN_COORDINATE};
+use super::Format;
+
 /// The file extensions [`read_points`](super::read_points) understands, for messages.
 pub(crate) const SUPPORTED_EXTENSIONS: &str = ".xyz .txt .csv .asc (text), .ply, .las, .laz";
 
@@ -33,6 +36,12 @@ pub enum LineProblem {
         /// The field's text (a bounded prefix of it).
         text: String,
     },
+    /// A line with no number in its first three fields after the data has begun: a second
+    /// header, as when two exports are concatenated. Only the first content line may be a header.
+    HeaderAfterData {
+        /// The first field's text (a bounded prefix of it).
+        text: String,
+    },
 }
 
 impl fmt::Display for LineProblem {
@@ -45,6 +54,11 @@ impl fmt::Display for LineProblem {
             LineProblem::NotANumber { field, text } => {
                 write!(f, "field {field} ({text:?}) is not a number")
             }
+            LineProblem::HeaderAfterData { text } => write!(
+                f,
+                "a header line ({text:?}...) after the data; only the first line may be a header \
+                 (were two files concatenated?)"
+            ),
         }
     }
 }
@@ -80,7 +94,37 @@ pub enum ReadError {
         extension: Option<String>,
     },
 
-    /// The file holds no points (it is empty, or holds only a header, comments or blank lines).
+    /// The path is a directory, not a file.
+    #[error("{}: is a directory, not a point file", .path.display())]
+    IsDirectory {
+        /// The path.
+        path: PathBuf,
+    },
+
+    /// The file is empty (0 bytes).
+    #[error("{}: the file is empty (0 bytes)", .path.display())]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+
+    /// The file's content is not of the format its extension names.
+    #[error(
+        "{}: the extension says {} but the content {found}",
+        .path.display(),
+        .expected.describe()
+    )]
+    FormatMismatch {
+        /// The file.
+        path: PathBuf,
+        /// The format the extension names.
+        expected: Format,
+        /// What the content looks like, as a phrase ("is a LAS file (it starts with 'LASF');
+        /// rename it to .las or .laz").
+        found: String,
+    },
+
+    /// The file holds no points (it holds only a header, comments or blank lines).
     #[error("{}: the file holds no points", .path.display())]
     NoPoints {
         /// The file.
@@ -126,6 +170,56 @@ pub enum ReadError {
         line: Option<usize>,
         /// The point as read.
         point: DVec3,
+    },
+
+    /// A coordinate is finite but outside the range where the triangulation's exact predicates
+    /// are safe: nonzero coordinates must have a magnitude in
+    /// [`MIN_COORDINATE`](super::MIN_COORDINATE), [`MAX_COORDINATE`](super::MAX_COORDINATE).
+    #[error(
+        "{}: point {index}{}: coordinate {value:e} is out of range: every coordinate must be 0 or \
+         of magnitude between {MIN_COORDINATE:e} and {MAX_COORDINATE:e} (exact predicates); point {point}",
+        .path.display(),
+        at_line(*.line)
+    )]
+    OutOfRange {
+        /// The file.
+        path: PathBuf,
+        /// The point, 0-based, in file order.
+        index: usize,
+        /// The line it is on, 1-based, for text and ASCII PLY files.
+        line: Option<usize>,
+        /// The point as read.
+        point: DVec3,
+        /// The offending coordinate.
+        value: f64,
+    },
+
+    /// Fewer than four distinct points: no tetrahedron exists.
+    #[error(
+        "{}: fewer than four distinct points: {points} points, {distinct} distinct; a 3D \
+         triangulation needs at least 4",
+        .path.display()
+    )]
+    TooFewDistinct {
+        /// The file.
+        path: PathBuf,
+        /// The number of points read.
+        points: usize,
+        /// The number of distinct points.
+        distinct: usize,
+    },
+
+    /// At least four distinct points, but all on one line or one plane.
+    #[error("{}", degenerate_message(.path, *.points, *.dimension, .spanning))]
+    Degenerate {
+        /// The file.
+        path: PathBuf,
+        /// The number of points read.
+        points: usize,
+        /// 1: all on one line, 2: all on one plane.
+        dimension: u8,
+        /// The indices of the points that span that line or plane (0-based).
+        spanning: Vec<usize>,
     },
 
     /// The PLY header could not be parsed.
@@ -287,6 +381,12 @@ impl ReadError {
             ReadError::Io { path, .. }
             | ReadError::UnsupportedExtension { path, .. }
             | ReadError::NoPoints { path }
+            | ReadError::IsDirectory { path }
+            | ReadError::Empty { path }
+            | ReadError::FormatMismatch { path, .. }
+            | ReadError::OutOfRange { path, .. }
+            | ReadError::TooFewDistinct { path, .. }
+            | ReadError::Degenerate { path, .. }
             | ReadError::BadLine { path, .. }
             | ReadError::NotUtf8 { path, .. }
             | ReadError::NonFinite { path, .. }
@@ -312,6 +412,23 @@ impl ReadError {
             source,
         }
     }
+}
+
+fn degenerate_message(path: &Path, points: usize, dimension: u8, spanning: &[usize]) -> String {
+    let names = spanning
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(", ");
+    let (what, through) = match dimension {
+        1 => ("collinear", "on the line through points"),
+        _ => ("coplanar", "on the plane through points"),
+    };
+    format!(
+        "{}: all {points} points are {what} ({through} {names}); a 3D triangulation needs four \
+         points not on one plane",
+        path.display()
+    )
 }
 
 fn describe_extension(extension: Option<&str>) -> String {

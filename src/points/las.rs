@@ -8,8 +8,7 @@
 //! file, and a LAZ chunk table may not claim more chunks than the file could hold. Each of these
 //! would otherwise make `las` or `laz` panic or attempt an allocation far larger than the file.
 
-use std::fs::File;
-use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
 use glam::DVec3;
@@ -27,12 +26,18 @@ const EVLR_HEADER_LEN: u64 = 60;
 /// Offset of the record length (a `u64`) within an extended VLR's header.
 const EVLR_LENGTH_OFFSET: u64 = 20;
 
-/// Reads the points of a LAS or LAZ file, and whether it was compressed.
-pub(crate) fn read_las(path: &Path) -> Result<(Vec<DVec3>, Format), ReadError> {
+/// Reads the points of a LAS or LAZ file of `file_len` bytes from `input` (positioned anywhere),
+/// and whether it was compressed. `path` is only used in errors.
+pub(crate) fn read_las<R>(
+    path: &Path,
+    mut input: R,
+    file_len: u64,
+) -> Result<(Vec<DVec3>, Format), ReadError>
+where
+    R: Read + Seek + Send + Sync + 'static,
+{
     let io = |e| ReadError::io(path, e);
-    let file = File::open(path).map_err(io)?;
-    let file_len = file.metadata().map_err(io)?.len();
-    let mut input = BufReader::new(file);
+    input.rewind().map_err(io)?;
     let raw = las::raw::Header::read_from(&mut input).map_err(|source| ReadError::Las {
         path: path.to_path_buf(),
         point: None,
@@ -40,9 +45,88 @@ pub(crate) fn read_las(path: &Path) -> Result<(Vec<DVec3>, Format), ReadError> {
     })?;
     check_raw_header(path, &raw, file_len, &mut input)?;
     input.rewind().map_err(io)?;
-    guard(path, "las", move || {
-        read_checked(path, &raw, file_len, input)
+    let slot = std::sync::Mutex::new(Some(input));
+    let decode = || {
+        let taken = slot.lock().ok().and_then(|mut s| s.take());
+        let Some(input) = taken else {
+            return Err(ReadError::ParserPanicked {
+                path: path.to_path_buf(),
+                library: "las",
+                message: "the decoder thread failed".into(),
+            });
+        };
+        let input = StackBounded::new(input);
+        guard(path, "las", || read_checked(path, &raw, file_len, input))
+    };
+    // On a thread of its own with a deep stack, so that `StackBounded` can stop a runaway
+    // recursion in the decoder long before the stack ends. If no such thread can be made, decode
+    // here: the bound then still stops a recursion that grows past it before the stack's end.
+    std::thread::scope(|scope| {
+        match std::thread::Builder::new()
+            .name("las-decoder".into())
+            .stack_size(DECODER_STACK)
+            .spawn_scoped(scope, decode)
+        {
+            Ok(handle) => handle.join().unwrap_or_else(|_| {
+                Err(ReadError::ParserPanicked {
+                    path: path.to_path_buf(),
+                    library: "las",
+                    message: "the decoder thread failed".into(),
+                })
+            }),
+            Err(_) => decode(),
+        }
     })
+}
+
+/// The stack of the decoding thread: reserved, and only committed as far as it is used.
+const DECODER_STACK: usize = 512 << 20;
+
+/// How deep the decoder may recurse (in bytes of stack) before its reads fail.
+const DECODER_STACK_LIMIT: usize = 256 << 20;
+
+/// An approximate address of the current stack top (a local's address; safe code).
+#[inline(never)]
+fn stack_address() -> usize {
+    let marker = 0u8;
+    std::hint::black_box(&marker) as *const u8 as usize
+}
+
+/// A reader that fails once the stack has grown [`DECODER_STACK_LIMIT`] beyond where it was
+/// made. `laz`'s GPS-time decompressor recurses once per "switch sequence" symbol, and corrupt
+/// data can decode millions of them in a row: a stack overflow (an abort, found by fuzzing)
+/// instead of an error. The arithmetic decoder reads a byte from its source every few hundred
+/// symbols at most, so the recursion meets this check while there is stack to spare, and the
+/// error unwinds it through `?`.
+struct StackBounded<R> {
+    inner: R,
+    base: usize,
+}
+
+impl<R> StackBounded<R> {
+    fn new(inner: R) -> Self {
+        StackBounded {
+            inner,
+            base: stack_address(),
+        }
+    }
+}
+
+impl<R: Read> Read for StackBounded<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.base.saturating_sub(stack_address()) > DECODER_STACK_LIMIT {
+            return Err(std::io::Error::other(
+                "the LAZ decoder recursed too deep: corrupt compressed data",
+            ));
+        }
+        self.inner.read(buf)
+    }
+}
+
+impl<R: Seek> Seek for StackBounded<R> {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(pos)
+    }
 }
 
 fn header_error(path: &Path, problem: String) -> ReadError {
@@ -111,6 +195,110 @@ fn check_raw_header<R: Read + Seek>(
     let compressed = raw.point_data_record_format & 0x80 != 0;
     if compressed {
         check_chunk_table(path, offset, file_len, input)?;
+        check_layered_chunks(path, raw, file_len, input)?;
+    }
+    Ok(())
+}
+
+/// The LASzip VLR's user id and record id.
+const LASZIP_USER_ID: &[u8] = b"laszip encoded";
+const LASZIP_RECORD_ID: u16 = 22204;
+
+/// The LASzip VLR of a compressed file, if it can be found and parsed (if not, `las` reports it).
+fn laszip_vlr<R: Read + Seek>(raw: &las::raw::Header, input: &mut R) -> Option<laz::LazVlr> {
+    input
+        .seek(SeekFrom::Start(u64::from(raw.header_size)))
+        .ok()?;
+    for _ in 0..raw.number_of_variable_length_records {
+        let vlr = las::raw::Vlr::read_from(&mut *input, false).ok()?;
+        if vlr.user_id.starts_with(LASZIP_USER_ID) && vlr.record_id == LASZIP_RECORD_ID {
+            return laz::LazVlr::from_buffer(&vlr.data).ok();
+        }
+    }
+    None
+}
+
+/// The layered LAZ compressors (point formats 6 to 10) start every chunk with its first point
+/// raw, a point count and one byte size per layer, and `laz` allocates a buffer of each size
+/// before reading the layer: a corrupt size is an allocation of up to 4 GiB per layer (found by
+/// fuzzing). Walks the chunks as the decoder will (each one follows the previous one's layers)
+/// and checks that every chunk's layers end inside the file.
+fn check_layered_chunks<R: Read + Seek>(
+    path: &Path,
+    raw: &las::raw::Header,
+    file_len: u64,
+    input: &mut R,
+) -> Result<(), ReadError> {
+    use laz::LazItemType as T;
+    let Some(vlr) = laszip_vlr(raw, input) else {
+        return Ok(());
+    };
+    let mut layers = 0u64;
+    let mut first_point = 0u64;
+    let mut layered = false;
+    for item in vlr.items() {
+        first_point += u64::from(item.size());
+        layers += match item.item_type() {
+            T::Point14 => {
+                layered = true;
+                9
+            }
+            T::RGB14 | T::WavePacket14 => 1,
+            T::RGBNIR14 => 2,
+            T::Byte14(n) => u64::from(n),
+            T::Byte(_) | T::Point10 | T::GpsTime | T::RGB12 | T::WavePacket13 => 0,
+        };
+    }
+    if !layered {
+        return Ok(());
+    }
+    let data_start = u64::from(raw.offset_to_point_data);
+    let fixed = (!vlr.uses_variable_size_chunks()).then(|| u64::from(vlr.chunk_size()));
+    // The decoder reads chunk after chunk until it has the declared points. With fixed-size
+    // chunks so does this walk; with variable-size ones the counts come from the chunk table,
+    // which follows the chunks, so the walk stops there (or at the end of the file).
+    let end = match fixed {
+        Some(_) => file_len,
+        None => read_u64_at(input, data_start, file_len)
+            .filter(|&t| t > data_start && t <= file_len)
+            .unwrap_or(file_len),
+    };
+    let declared = u64::from(raw.number_of_point_records)
+        .max(raw.large_file.map_or(0, |lf| lf.number_of_point_records));
+    let header_len = first_point + 4 + 4 * layers;
+    let mut pos = data_start + 8;
+    let mut covered = 0u64;
+    let mut chunk = 0u64;
+    while covered < declared && pos.saturating_add(header_len) <= end {
+        let mut head = vec![0u8; (4 + 4 * layers) as usize];
+        if input.seek(SeekFrom::Start(pos + first_point)).is_err()
+            || input.read_exact(&mut head).is_err()
+        {
+            return Ok(());
+        }
+        let word = |k: usize| {
+            u64::from(u32::from_le_bytes([
+                head[4 * k],
+                head[4 * k + 1],
+                head[4 * k + 2],
+                head[4 * k + 3],
+            ]))
+        };
+        let count = word(0);
+        let bytes: u64 = (1..=layers as usize).map(word).sum();
+        let chunk_end = pos + header_len + bytes;
+        if chunk_end > file_len {
+            return Err(header_error(
+                path,
+                format!(
+                    "LAZ chunk {chunk} (at byte {pos}) declares {bytes} bytes of compressed layers, \
+                     past the end of the file ({file_len} bytes)"
+                ),
+            ));
+        }
+        covered = covered.saturating_add(fixed.unwrap_or(count).max(1));
+        pos = chunk_end;
+        chunk += 1;
     }
     Ok(())
 }
@@ -154,12 +342,15 @@ fn overflows_or_exceeds(end: Option<u64>, limit: u64) -> bool {
     end.map_or(true, |end| end > limit)
 }
 
-fn read_checked(
+fn read_checked<R>(
     path: &Path,
     raw: &las::raw::Header,
     file_len: u64,
-    input: BufReader<File>,
-) -> Result<(Vec<DVec3>, Format), ReadError> {
+    input: R,
+) -> Result<(Vec<DVec3>, Format), ReadError>
+where
+    R: Read + Seek + Send + Sync + 'static,
+{
     let las_error = |point, source| ReadError::Las {
         path: path.to_path_buf(),
         point,
@@ -411,7 +602,7 @@ mod tests {
         std::fs::write(&path, b"LASF but not really").unwrap();
         assert!(matches!(read_points(&path), Err(ReadError::Las { .. })));
         std::fs::write(&path, b"").unwrap();
-        assert!(matches!(read_points(&path), Err(ReadError::Las { .. })));
+        assert!(matches!(read_points(&path), Err(ReadError::Empty { .. })));
     }
 
     #[test]

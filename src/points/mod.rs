@@ -4,8 +4,13 @@
 //! [`read_points`] picks the reader by the file's extension and returns the coordinates exactly
 //! as the file states them: text is parsed by the correctly rounded standard parser, PLY floats
 //! are widened to `f64` exactly, and LAS/LAZ integers are scaled as the `las` crate does
-//! (`x * scale + offset`). Every coordinate is checked finite and the cloud non-empty; whether
-//! there are four distinct, non-coplanar points is for the triangulation to decide.
+//! (`x * scale + offset`). [`read_points_from`] does the same for bytes in memory.
+//!
+//! Every cloud is validated at the door (`validate.rs`): every coordinate finite and within
+//! [`MIN_COORDINATE`]..[`MAX_COORDINATE`] in magnitude (or zero), where the exact predicates are
+//! safe; at least four distinct points; not all collinear or coplanar (decided exactly). The file's
+//! content must match its extension: a LAS file named `.xyz`, a PLY named `.las`, binary data
+//! named `.txt` are errors that say what the content looks like.
 //!
 //! [`recentre`] then moves the cloud near the origin by a shift for which every subtraction is
 //! exact, so the recentred cloud has the same triangulation as the cloud as read.
@@ -20,7 +25,9 @@ mod recentre;
 #[cfg(test)]
 mod robustness;
 mod text;
+mod validate;
 
+use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
@@ -28,6 +35,7 @@ use glam::DVec3;
 
 pub use error::{LineProblem, ReadError};
 pub use recentre::{recentre, Recentred};
+pub use validate::{MAX_COORDINATE, MIN_COORDINATE};
 
 /// The file formats [`read_points`] reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -54,6 +62,16 @@ impl Format {
             _ => None,
         }
     }
+
+    /// The format's name in messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Format::Text => "text",
+            Format::Ply => "PLY",
+            Format::Las => "LAS",
+            Format::Laz => "LAZ",
+        }
+    }
 }
 
 /// A point cloud as read from a file.
@@ -71,64 +89,203 @@ pub struct PointCloud {
 ///
 /// Text files hold one point per line, x y z first, separated by blanks, commas or semicolons;
 /// a first line that holds no number is a header; blank lines and lines starting with `#` or
-/// `//` are skipped; columns after z are ignored. PLY files need a `vertex` element with float
-/// or double properties x, y, z. LAS and LAZ are read with the `las` crate.
+/// `//` are skipped; columns after z are ignored; a header-like line after the data is an error.
+/// PLY files need a `vertex` element with float or double properties x, y, z. LAS and LAZ are
+/// read with the `las` crate (a compressed file named `.las` is read as LAZ and vice versa).
 ///
 /// # Errors
 ///
 /// A [`ReadError`] naming the file, and the line or point where one applies: an unknown
-/// extension, an I/O error, a malformed line or header, a body that disagrees with its header's
-/// counts, a non-finite coordinate, or no points at all.
+/// extension, a directory, an empty file, content of another format than the extension says, an
+/// I/O error, a malformed line or header, a body that disagrees with its header's counts, a
+/// non-finite or out-of-range coordinate, no points at all, fewer than four distinct points, or
+/// all points on one line or plane.
 pub fn read_points(path: &Path) -> Result<PointCloud, ReadError> {
-    let format = Format::from_path(path).ok_or_else(|| ReadError::UnsupportedExtension {
+    let format = format_of(path)?;
+    let metadata = std::fs::metadata(path).map_err(|e| ReadError::io(path, e))?;
+    if metadata.is_dir() {
+        return Err(ReadError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
+    let (points, format) = match format {
+        Format::Text | Format::Ply => {
+            let bytes = read_bytes(path)?;
+            parse_bytes(path, &bytes, format)?
+        }
+        Format::Las | Format::Laz => {
+            let mut file = std::fs::File::open(path).map_err(|e| ReadError::io(path, e))?;
+            let mut head = [0u8; 4];
+            let n = read_prefix(&mut file, &mut head).map_err(|e| ReadError::io(path, e))?;
+            check_content(path, &head[..n], format)?;
+            let len = file.metadata().map_err(|e| ReadError::io(path, e))?.len();
+            las::read_las(path, std::io::BufReader::new(file), len)?
+        }
+    };
+    validate::validate(path, &points)?;
+    Ok(PointCloud { points, format })
+}
+
+/// Reads the points of a file's contents already in memory, as [`read_points`] reads a file of
+/// format `format`. `name` is only used in errors (it is the file the bytes came from, or any
+/// label); every check of [`read_points`] but the file system's applies.
+///
+/// # Errors
+///
+/// As [`read_points`].
+pub fn read_points_from(
+    bytes: &[u8],
+    format: Format,
+    name: &Path,
+) -> Result<PointCloud, ReadError> {
+    let (points, format) = match format {
+        Format::Text | Format::Ply => parse_bytes(name, bytes, format)?,
+        Format::Las | Format::Laz => {
+            check_content(name, bytes, format)?;
+            let len = bytes.len() as u64;
+            las::read_las(name, std::io::Cursor::new(bytes.to_vec()), len)?
+        }
+    };
+    validate::validate(name, &points)?;
+    Ok(PointCloud { points, format })
+}
+
+fn format_of(path: &Path) -> Result<Format, ReadError> {
+    Format::from_path(path).ok_or_else(|| ReadError::UnsupportedExtension {
         path: path.to_path_buf(),
         extension: path
             .extension()
             .map(|ext| ext.to_string_lossy().into_owned()),
-    })?;
-    let (points, format) = match format {
-        Format::Text => (text::parse_text(path, &read_bytes(path)?)?, Format::Text),
-        Format::Ply => (ply::parse_ply(path, &read_bytes(path)?)?, Format::Ply),
-        Format::Las | Format::Laz => las::read_las(path)?,
-    };
-    validate(path, &points)?;
-    Ok(PointCloud { points, format })
+    })
+}
+
+fn parse_bytes(
+    path: &Path,
+    bytes: &[u8],
+    format: Format,
+) -> Result<(Vec<DVec3>, Format), ReadError> {
+    check_content(path, bytes, format)?;
+    match format {
+        Format::Ply => Ok((ply::parse_ply(path, bytes)?, Format::Ply)),
+        _ => Ok((text::parse_text(path, bytes)?, Format::Text)),
+    }
+}
+
+/// Fills `buf` from the start of `read` as far as the file goes; returns how many bytes it holds.
+fn read_prefix(read: &mut impl std::io::Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut filled = 0;
+    while filled < buf.len() {
+        match read.read(&mut buf[filled..]) {
+            Ok(0) => break,
+            Ok(n) => filled += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(filled)
 }
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
     std::fs::read(path).map_err(|e| ReadError::io(path, e))
 }
 
-/// At least one point, every coordinate finite. The readers that know lines report non-finite
-/// values with their line already; this catches the others.
-fn validate(path: &Path, points: &[DVec3]) -> Result<(), ReadError> {
-    if points.is_empty() {
-        return Err(ReadError::NoPoints {
+/// What the first bytes of a file say it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Content {
+    Las,
+    Ply,
+    /// Holds a NUL byte (at this offset) early on: no text format does.
+    Binary(usize),
+    /// Anything else: possibly text.
+    Other,
+}
+
+/// How far into a file [`sniff`] looks for a NUL byte.
+const SNIFF_LEN: usize = 4096;
+
+fn sniff(bytes: &[u8]) -> Content {
+    if bytes.starts_with(b"LASF") {
+        Content::Las
+    } else if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r") {
+        Content::Ply
+    } else if let Some(at) = bytes.iter().take(SNIFF_LEN).position(|&b| b == 0) {
+        Content::Binary(at)
+    } else {
+        Content::Other
+    }
+}
+
+/// An empty file, or content that is plainly of another format than `format`, is an error.
+fn check_content(path: &Path, bytes: &[u8], format: Format) -> Result<(), ReadError> {
+    if bytes.is_empty() {
+        return Err(ReadError::Empty {
             path: path.to_path_buf(),
         });
     }
-    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
-        return Err(ReadError::NonFinite {
-            path: path.to_path_buf(),
-            index,
-            line: None,
-            point: points[index],
-        });
-    }
-    Ok(())
+    let content = sniff(bytes);
+    let found = match (format, content) {
+        (Format::Text, Content::Las) | (Format::Ply, Content::Las) => {
+            "is a LAS file (it starts with 'LASF'); rename it to .las or .laz".to_string()
+        }
+        (Format::Text, Content::Ply) | (Format::Las | Format::Laz, Content::Ply) => {
+            "is a PLY file (it starts with 'ply'); rename it to .ply".to_string()
+        }
+        (Format::Text, Content::Binary(at)) => {
+            format!("is binary data (a NUL byte at byte {at}), not text")
+        }
+        (Format::Ply, Content::Binary(_) | Content::Other) => {
+            "is not PLY: it does not start with the line 'ply'".to_string()
+        }
+        (Format::Las | Format::Laz, Content::Binary(_) | Content::Other) => {
+            "is not LAS/LAZ: it does not start with the signature 'LASF'".to_string()
+        }
+        _ => return Ok(()),
+    };
+    Err(ReadError::FormatMismatch {
+        path: path.to_path_buf(),
+        expected: format,
+        found,
+    })
+}
+
+thread_local! {
+    /// Set while [`guard`] runs a third-party parser on this thread.
+    static IN_GUARD: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Installs (once per process) a panic hook that stays silent for panics inside the third-party
+/// parsers that the readers guard (they become [`ReadError::ParserPanicked`]) and hands every
+/// other panic to the hook that was installed before, so real bugs are still reported in full.
+///
+/// A program calls this at start-up; without it the default hook prints a guarded parser's panic
+/// message on stderr before the reader returns its clean error.
+pub fn quiet_parser_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_GUARD.with(Cell::get) {
+                previous(info);
+            }
+        }));
+    });
 }
 
 /// Runs a third-party parser, turning a panic inside it into [`ReadError::ParserPanicked`].
 ///
 /// The readers check the inputs known to make `ply-rs`, `las` or `laz` panic before calling them;
 /// this is the backstop for the ones nobody has found yet, so that a bad file is an error and
-/// not a crash. (The default panic hook still prints the panic to stderr.)
+/// not a crash. (The default panic hook still prints the panic to stderr; see
+/// [`quiet_parser_panics`].)
 fn guard<T>(
     path: &Path,
     library: &'static str,
     parse: impl FnOnce() -> Result<T, ReadError>,
 ) -> Result<T, ReadError> {
-    catch_unwind(AssertUnwindSafe(parse)).unwrap_or_else(|payload| {
+    let outer = IN_GUARD.with(|g| g.replace(true));
+    let result = catch_unwind(AssertUnwindSafe(parse));
+    IN_GUARD.with(|g| g.set(outer));
+    result.unwrap_or_else(|payload| {
         let message = payload
             .downcast_ref::<&str>()
             .map(|s| (*s).to_string())
@@ -193,7 +350,7 @@ mod tests {
     #[test]
     fn validation_names_the_point() {
         let points = [DVec3::ONE, DVec3::new(0.0, f64::INFINITY, 0.0)];
-        let err = validate(Path::new("p.ply"), &points).unwrap_err();
+        let err = validate::validate(Path::new("p.ply"), &points).unwrap_err();
         assert!(
             matches!(
                 err,
@@ -206,7 +363,7 @@ mod tests {
             "{err:?}"
         );
         assert!(matches!(
-            validate(Path::new("p.ply"), &[]),
+            validate::validate(Path::new("p.ply"), &[]),
             Err(ReadError::NoPoints { .. })
         ));
     }

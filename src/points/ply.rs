@@ -17,6 +17,7 @@ use ply_rs::ply::{
 
 use super::error::{tidy, ReadError};
 use super::guard;
+use super::validate::{coordinate_error, coordinate_problem};
 
 /// The name of the element that holds the points.
 const VERTEX: &str = "vertex";
@@ -208,13 +209,15 @@ fn read_ascii_body(
                     line: Some(line_number),
                     message: tidy(&e.to_string()),
                 })?;
-            if !point.is_finite() {
-                return Err(ReadError::NonFinite {
-                    path: path.to_path_buf(),
+            if let Some((value, problem)) = coordinate_problem(point) {
+                return Err(coordinate_error(
+                    path,
                     index,
-                    line: Some(line_number),
+                    Some(line_number),
                     point,
-                });
+                    value,
+                    problem,
+                ));
             }
             points.push(point);
         }
@@ -441,11 +444,11 @@ mod tests {
         for ty in ["float", "double"] {
             let mut bytes = header(
                 "ascii",
-                3,
+                4,
                 &[(ty, "x"), (ty, "y"), (ty, "z"), ("uchar", "red")],
                 "element face 1\nproperty list uchar int vertex_indices\n",
             );
-            bytes.extend(b"1.5 -2.25 3 7\n1000 0.125 -7.75 8\n0.1 0.2 0.3 9\n3 0 1 2\n");
+            bytes.extend(b"1.5 -2.25 3 7\n1000 0.125 -7.75 8\n0.1 0.2 0.3 9\n0 0 0 1\n3 0 1 2\n");
             let path = dir.path().join(format!("a_{ty}.PLY"));
             std::fs::File::create(&path)
                 .unwrap()

@@ -10,6 +10,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::error::{quote, quote_bytes, LineProblem, ReadError};
+use super::validate::{coordinate_error, coordinate_problem};
 
 /// Parses the bytes of a text point file. `path` is only used in errors.
 ///
@@ -17,7 +18,12 @@ use super::error::{quote, quote_bytes, LineProblem, ReadError};
 /// - blank lines, and lines whose first non-blank characters are `#` or `//`, are skipped;
 /// - the first other line is a header, and skipped, when none of its first three fields is a
 ///   number (`X Y Z`, `x,y,z,intensity`);
-/// - every other line must start with three numbers; fields after the third are ignored;
+/// - every other line must start with three numbers; fields after the third are ignored; a line
+///   that looks like a header (no number in its first three fields) after the data has begun is an
+///   error of its own ([`LineProblem::HeaderAfterData`]), not skipped: it usually means two exports
+///   were concatenated, and what follows it may have other columns;
+/// - every coordinate must be finite and in range ([`super::MAX_COORDINATE`]); the error names the
+///   point and its line;
 /// - a field separator is a run of blanks, or one `,` or `;` with optional blanks around it, so
 ///   `1, 2, 3` and `1;2;3` and `1\t2\t3` all work, but `1,,3` has an empty field and is an error.
 pub(crate) fn parse_text(path: &Path, bytes: &[u8]) -> Result<Vec<DVec3>, ReadError> {
@@ -36,22 +42,33 @@ pub(crate) fn parse_text(path: &Path, bytes: &[u8]) -> Result<Vec<DVec3>, ReadEr
         if text.is_empty() || text.starts_with('#') || text.starts_with("//") {
             continue;
         }
-        if std::mem::take(&mut first_content_line) && is_header(text) {
+        let first = std::mem::take(&mut first_content_line);
+        if first && is_header(text) {
             continue;
         }
-        let point = parse_line(text).map_err(|problem| ReadError::BadLine {
-            path: path.to_path_buf(),
-            line: line_number,
-            problem,
-            content: quote_bytes(raw),
-        })?;
-        if !point.is_finite() {
-            return Err(ReadError::NonFinite {
+        let point = parse_line(text).map_err(|problem| {
+            let problem = match problem {
+                LineProblem::NotANumber { .. } if is_header(text) => LineProblem::HeaderAfterData {
+                    text: quote(text.split(is_separator_char).next().unwrap_or(text)),
+                },
+                other => other,
+            };
+            ReadError::BadLine {
                 path: path.to_path_buf(),
-                index: points.len(),
-                line: Some(line_number),
+                line: line_number,
+                problem,
+                content: quote_bytes(raw),
+            }
+        })?;
+        if let Some((value, problem)) = coordinate_problem(point) {
+            return Err(coordinate_error(
+                path,
+                points.len(),
+                Some(line_number),
                 point,
-            });
+                value,
+                problem,
+            ));
         }
         points.push(point);
     }
@@ -77,10 +94,14 @@ fn is_separator(b: u8) -> bool {
     is_blank(b) || is_delimiter(b)
 }
 
+fn is_separator_char(c: char) -> bool {
+    c.is_ascii() && is_separator(c as u8)
+}
+
 /// A first line is a header when none of its first three fields is a number.
 fn is_header(text: &str) -> bool {
     !text
-        .split(|c: char| c.is_ascii() && is_separator(c as u8))
+        .split(is_separator_char)
         .filter(|field| !field.is_empty())
         .take(3)
         .any(|field| field.parse::<f64>().is_ok())
@@ -175,11 +196,16 @@ mod tests {
     fn header_and_tabs() {
         let (_dir, _path, points) = read_file(
             "t.txt",
-            b"X\tY\tZ\n9.149\t-1.110\t0.001\n9.222\t-1.122\t0.000\n",
+            b"X\tY\tZ\n9.149\t-1.110\t0.001\n9.222\t-1.122\t0.000\n0\t0\t1\n1\t1\t1\n",
         );
         assert_eq!(
             points.unwrap(),
-            vec![v(9.149, -1.110, 0.001), v(9.222, -1.122, 0.0)]
+            vec![
+                v(9.149, -1.110, 0.001),
+                v(9.222, -1.122, 0.0),
+                v(0.0, 0.0, 1.0),
+                v(1.0, 1.0, 1.0)
+            ]
         );
     }
 
@@ -197,8 +223,11 @@ mod tests {
         ] {
             assert_eq!(parse(text).unwrap(), expected, "{text:?}");
         }
-        let (_dir, _path, points) = read_file("c.CSV", b"1;2.5;-3;x;y\n4e2;0.5;6;;\n");
-        assert_eq!(points.unwrap(), expected);
+        let (_dir, _path, points) =
+            read_file("c.CSV", b"1;2.5;-3;x;y\n4e2;0.5;6;;\n0;0;0;;\n0;1;0;a;b\n");
+        let mut four = expected.clone();
+        four.extend([v(0.0, 0.0, 0.0), v(0.0, 1.0, 0.0)]);
+        assert_eq!(points.unwrap(), four);
     }
 
     #[test]
@@ -294,7 +323,18 @@ mod tests {
         );
         // Only the first content line may be a header.
         let err = parse("1 2 3\nX Y Z\n").unwrap_err();
-        assert!(matches!(err, ReadError::BadLine { line: 2, .. }), "{err:?}");
+        assert!(
+            matches!(
+                err,
+                ReadError::BadLine {
+                    line: 2,
+                    problem: LineProblem::HeaderAfterData { .. },
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("header line"), "{err}");
         // A first line with a number in it is data, not a header.
         let err = parse("1 2 abc\n4 5 6\n").unwrap_err();
         assert!(matches!(err, ReadError::BadLine { line: 1, .. }), "{err:?}");
@@ -328,6 +368,8 @@ mod tests {
             );
         }
         let (_dir, _path, result) = read_file("empty.xyz", b"");
+        assert!(matches!(result, Err(ReadError::Empty { .. })));
+        let (_dir, _path, result) = read_file("header.xyz", b"X Y Z\n");
         assert!(matches!(result, Err(ReadError::NoPoints { .. })));
     }
 
