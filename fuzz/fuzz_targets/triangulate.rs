@@ -21,7 +21,13 @@ fn decode(data: &[u8]) -> Vec<DVec3> {
         0 => rest
             .chunks_exact(3)
             .take(200)
-            .map(|c| DVec3::new(f64::from(c[0] % 5), f64::from(c[1] % 5), f64::from(c[2] % 5)))
+            .map(|c| {
+                DVec3::new(
+                    f64::from(c[0] % 5),
+                    f64::from(c[1] % 5),
+                    f64::from(c[2] % 5),
+                )
+            })
             .collect(),
         1 => rest
             .chunks_exact(3)
