@@ -20,6 +20,11 @@ use super::{guard, Format};
 /// Points decoded per call into the `las` crate.
 const BATCH: u64 = 1 << 16;
 
+/// At most this many bytes of raw records per batch: the `las` crate sizes its buffer as points
+/// times record length before decoding, and a record length of up to 65,535 bytes in a corrupt
+/// LAZ header would make that 4 GiB (found by fuzzing).
+const BATCH_BYTES: u64 = 1 << 24;
+
 /// Bytes of an extended VLR's header, before its data.
 const EVLR_HEADER_LEN: u64 = 60;
 
@@ -373,10 +378,11 @@ where
         declared
     };
     let mut points = Vec::with_capacity(usize::try_from(hint).unwrap_or(0));
+    let batch_points = (BATCH_BYTES / record_len.max(1)).clamp(1, BATCH);
     while (points.len() as u64) < declared {
         let first = points.len() as u64;
         let n = reader
-            .fill_points(BATCH, &mut batch)
+            .fill_points(batch_points, &mut batch)
             .map_err(|e| las_error(Some(first), e))?;
         if n == 0 {
             break;
