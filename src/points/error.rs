@@ -177,7 +177,7 @@ pub enum ReadError {
     /// [`MIN_COORDINATE`](super::MIN_COORDINATE), [`MAX_COORDINATE`](super::MAX_COORDINATE).
     #[error(
         "{}: point {index}{}: coordinate {value:e} is out of range: every coordinate must be 0 or \
-         of magnitude between {MIN_COORDINATE:e} and {MAX_COORDINATE:e} (exact predicates); point {point}",
+         of magnitude between {MIN_COORDINATE:e} and {MAX_COORDINATE:e} (exact predicates)",
         .path.display(),
         at_line(*.line)
     )]
@@ -347,6 +347,23 @@ pub enum ReadError {
         source: las::Error,
     },
 
+    /// The point data ends before the points the header declares: a file cut short, a header
+    /// count that is too large, or corrupt compressed data.
+    #[error(
+        "{}: the point data ends early: decoding stopped in the batch from point {point} of the \
+         {declared} points the LAS header declares (file cut short, header count too large, or \
+         corrupt compressed data)",
+        .path.display()
+    )]
+    LasTruncated {
+        /// The file.
+        path: PathBuf,
+        /// The first point of the batch that could not be read.
+        point: u64,
+        /// The header's count.
+        declared: u64,
+    },
+
     /// The LAS header's point count disagrees with the point records in the file.
     #[error(
         "{}: the LAS header declares {declared} points but the file holds {found}",
@@ -401,6 +418,7 @@ impl ReadError {
             | ReadError::LasHeader { path, .. }
             | ReadError::Las { path, .. }
             | ReadError::LasCountMismatch { path, .. }
+            | ReadError::LasTruncated { path, .. }
             | ReadError::ParserPanicked { path, .. } => path,
         }
     }
@@ -415,11 +433,17 @@ impl ReadError {
 }
 
 fn degenerate_message(path: &Path, points: usize, dimension: u8, spanning: &[usize]) -> String {
-    let names = spanning
-        .iter()
-        .map(usize::to_string)
-        .collect::<Vec<_>>()
-        .join(", ");
+    let names = match spanning {
+        [] => String::new(),
+        [one] => one.to_string(),
+        [init @ .., last] => format!(
+            "{} and {last}",
+            init.iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    };
     let (what, through) = match dimension {
         1 => ("collinear", "on the line through points"),
         _ => ("coplanar", "on the plane through points"),

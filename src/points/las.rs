@@ -361,7 +361,20 @@ where
         point,
         source,
     };
-    let mut reader = las::Reader::new(input).map_err(|e| las_error(None, e))?;
+    let declared_raw = u64::from(raw.number_of_point_records)
+        .max(raw.large_file.map_or(0, |lf| lf.number_of_point_records));
+    let mut reader = las::Reader::new(input).map_err(|e| {
+        if ends_early(&e) {
+            // The LAZ chunk table, read up front, is missing: the file was cut short.
+            ReadError::LasTruncated {
+                path: path.to_path_buf(),
+                point: 0,
+                declared: declared_raw,
+            }
+        } else {
+            las_error(None, e)
+        }
+    })?;
     let header = reader.header();
     let declared = header.number_of_points();
     let compressed = header.point_format().is_compressed;
@@ -381,9 +394,17 @@ where
     let batch_points = (BATCH_BYTES / record_len.max(1)).clamp(1, BATCH);
     while (points.len() as u64) < declared {
         let first = points.len() as u64;
-        let n = reader
-            .fill_points(batch_points, &mut batch)
-            .map_err(|e| las_error(Some(first), e))?;
+        let n = reader.fill_points(batch_points, &mut batch).map_err(|e| {
+            if ends_early(&e) {
+                ReadError::LasTruncated {
+                    path: path.to_path_buf(),
+                    point: first,
+                    declared,
+                }
+            } else {
+                las_error(Some(first), e)
+            }
+        })?;
         if n == 0 {
             break;
         }
@@ -405,6 +426,15 @@ where
     }
     let format = if compressed { Format::Laz } else { Format::Las };
     Ok((points, format))
+}
+
+/// Whether a `las` error is the data running out.
+fn ends_early(e: &las::Error) -> bool {
+    let io = match e {
+        las::Error::Io(io) | las::Error::LasZipError(laz::LasZipError::IoError(io)) => io,
+        _ => return false,
+    };
+    io.kind() == std::io::ErrorKind::UnexpectedEof
 }
 
 /// In an uncompressed file the point records fill the bytes from the point data offset to the
@@ -616,6 +646,17 @@ mod tests {
         let (_dir, path) = temp("t.laz");
         write(&path, &sample(5000), (1, 2));
         let bytes = std::fs::read(&path).unwrap();
+        // Cut inside the point data: the specific error, naming the header's count.
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        let err = read_points(&path).unwrap_err();
+        assert!(
+            matches!(err, ReadError::LasTruncated { declared: 5000, .. }),
+            "{err:?}"
+        );
+        assert!(
+            err.to_string().contains("the point data ends early"),
+            "{err}"
+        );
         for keep in [bytes.len() - 8, bytes.len() / 2, 400, 240] {
             std::fs::write(&path, &bytes[..keep]).unwrap();
             let err = read_points(&path).unwrap_err();
@@ -623,6 +664,7 @@ mod tests {
                 matches!(
                     err,
                     ReadError::Las { .. }
+                        | ReadError::LasTruncated { .. }
                         | ReadError::LasCountMismatch { .. }
                         | ReadError::LasHeader { .. }
                 ),

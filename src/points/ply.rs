@@ -79,8 +79,10 @@ fn parse_checked(path: &Path, bytes: &[u8]) -> Result<Vec<DVec3>, ReadError> {
 /// those that do not fit before it sees them. Scans the header only (up to `end_header`).
 fn check_header_numbers(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
     let is_ident = |b: u8| b.is_ascii_alphanumeric() || b == b'_' || b == b'-';
+    let mut ended = false;
     for (index, line) in bytes.split(|&b| b == b'\n').enumerate() {
         if line.starts_with(b"end_header") {
+            ended = true;
             break;
         }
         if !(line.starts_with(b"element") || line.starts_with(b"format")) {
@@ -109,6 +111,12 @@ fn check_header_numbers(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
                 });
             }
         }
+    }
+    if !ended {
+        return Err(ReadError::PlyHeader {
+            path: path.to_path_buf(),
+            message: "no 'end_header' line: the header is cut short".to_string(),
+        });
     }
     Ok(())
 }
