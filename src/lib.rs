@@ -11,6 +11,7 @@
 pub mod alpha_search;
 pub mod boundary;
 pub mod classification;
+pub mod limits;
 pub mod manifold;
 pub mod output;
 pub mod pipeline;

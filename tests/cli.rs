@@ -319,3 +319,196 @@ fn spectrum_prints_the_curve_and_writes_csv() {
     assert_eq!(rows[at][3], json["faces"].to_string());
     assert!(rows[..at].iter().all(|r| r[1] == "false"));
 }
+
+/// A random cloud of `n` points in a 20 m cube, written as text: big enough that triangulating
+/// it and writing its tetrahedra take seconds.
+fn big_cloud(path: &Path, n: usize) {
+    use std::io::Write;
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 20.0
+    };
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    for _ in 0..n {
+        writeln!(w, "{:.4} {:.4} {:.4}", next(), next(), next()).unwrap();
+    }
+    w.flush().unwrap();
+}
+
+/// Sends `signal` (`INT`, `TERM`) to `pid` with the system's `kill`.
+#[cfg(unix)]
+fn send(signal: &str, pid: u32) {
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+fn temp_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+/// Ctrl-C while an output is being written: the temporary file is removed, the previous output
+/// keeps its bytes, a message says so, exit code 130. The signal is sent once the temporary file
+/// exists (polled), so the test does not depend on timing.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_while_writing_removes_the_temporary_file_and_keeps_the_old_output() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = dir.path().join("big.xyz");
+    big_cloud(&cloud, 1_000_000);
+    let tets = dir.path().join("tets.txt");
+    let old = b"an earlier run's tetrahedra\n".repeat(100);
+    std::fs::write(&tets, &old).unwrap();
+    let child = bin()
+        .args(["triangulate", s(&cloud), "--tets", s(&tets), "-q"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if !temp_files(dir.path()).is_empty() {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no temporary file appeared"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    send("INT", child.id());
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted (SIGINT): removed 1 unfinished output file"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(
+        std::fs::read(&tets).unwrap(),
+        old,
+        "the old output is intact"
+    );
+    assert!(
+        temp_files(dir.path()).is_empty(),
+        "{:?}",
+        temp_files(dir.path())
+    );
+}
+
+/// Ctrl-C during the triangulation (long before anything is written): exit code 130, the
+/// previous mesh and report untouched, nothing left behind. The signal is sent after the
+/// `--verbose` stage line for the triangulation appears.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_while_triangulating_leaves_the_previous_outputs_intact() {
+    signal_while_triangulating("INT", 130, "interrupted (SIGINT)");
+}
+
+/// SIGTERM likewise, with exit code 143.
+#[cfg(unix)]
+#[test]
+fn sigterm_while_triangulating_leaves_the_previous_outputs_intact() {
+    signal_while_triangulating("TERM", 143, "terminated (SIGTERM)");
+}
+
+#[cfg(unix)]
+fn signal_while_triangulating(signal: &str, code: i32, message: &str) {
+    use std::io::BufRead;
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = dir.path().join("big.xyz");
+    big_cloud(&cloud, 1_000_000);
+    let mesh = dir.path().join("crown.ply");
+    let report = dir.path().join("crown.json");
+    std::fs::write(&mesh, b"old mesh").unwrap();
+    std::fs::write(&report, b"{\"old\": true}").unwrap();
+    let mut child = bin()
+        .args([
+            "reconstruct",
+            s(&cloud),
+            "-o",
+            s(&mesh),
+            "--report",
+            s(&report),
+            "--verbose",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut seen = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        let started = line.starts_with("crownshape: triangulating");
+        seen.push(line);
+        if started {
+            break;
+        }
+    }
+    assert!(
+        seen.last()
+            .is_some_and(|l| l.contains("triangulating 1000000 points")),
+        "{seen:?}"
+    );
+    send(signal, child.id());
+    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(code), "{seen:?} {rest:?}");
+    assert!(rest.iter().any(|l| l.contains(message)), "{rest:?}");
+    assert!(!rest.iter().any(|l| l.contains("panicked")), "{rest:?}");
+    assert_eq!(std::fs::read(&mesh).unwrap(), b"old mesh");
+    assert_eq!(std::fs::read(&report).unwrap(), b"{\"old\": true}");
+    assert!(temp_files(dir.path()).is_empty());
+}
+
+#[test]
+fn help_documents_every_exit_code() {
+    let o = run(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    let help = String::from_utf8(o.stdout).unwrap();
+    for code in ["0 ", "1 ", "2 ", "3 ", "130 ", "143 "] {
+        assert!(help.contains(&format!("\n  {code}")), "{code}: {help}");
+    }
+    assert!(help.contains("--max-memory"), "{help}");
+}
+
+#[test]
+fn resource_limits_exit_3_before_triangulating() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.ply");
+    let o = run(&[
+        "reconstruct",
+        s(&sample()),
+        "-o",
+        s(&out),
+        "--max-points",
+        "19998",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("19999 points exceed the limit of 19998 points"));
+    let o = run(&["interval", s(&sample()), "--max-memory", "10M", "-q"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(o.stdout.is_empty());
+    let e = stderr(&o);
+    assert!(
+        e.contains("above the memory limit of 10.0 MiB (--max-memory)"),
+        "{e}"
+    );
+    // A limit that fits: the same run succeeds.
+    let o = run(&["interval", s(&sample()), "--max-memory", "1G", "-q"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!out.exists());
+}

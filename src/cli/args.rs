@@ -8,10 +8,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 /// alpha shapes over a 3D Delaunay triangulation.
 #[derive(Debug, Parser)]
 #[command(name = "crownshape", version, about, long_about = None)]
-#[command(
-    after_help = "Exit codes: 0 success, 1 no valid alpha found, 2 bad input or usage, \
-3 internal or resource error."
-)]
+#[command(after_help = super::exit::HELP)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -64,6 +61,25 @@ pub struct InputArgs {
     /// Worker threads (0: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub threads: usize,
+    /// Print each stage as a plain line on stderr as it starts (for logs; progress bars are
+    /// drawn only on a terminal).
+    #[arg(short, long, conflicts_with = "quiet")]
+    pub verbose: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// Resource limits, checked before the triangulation allocates (exit code 3 when exceeded).
+#[derive(Debug, Args)]
+pub struct LimitArgs {
+    /// Refuse clouds of more than N points (0: no limit).
+    #[arg(long, value_name = "N", default_value_t = crownshape::limits::DEFAULT_MAX_POINTS)]
+    pub max_points: u64,
+    /// Refuse runs whose estimated peak memory exceeds SIZE: bytes, or with a unit K, M, G, T
+    /// (powers of 1024), e.g. 8G, 512M; 0: no limit. Default: the memory available now
+    /// (MemAvailable in /proc/meminfo; no limit where that is unknown).
+    #[arg(long, value_name = "SIZE", value_parser = crownshape::limits::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 #[derive(Debug, Args)]
@@ -147,4 +163,6 @@ pub struct BenchArgs {
     /// crownshape backends, comma separated (default: cgal,rust).
     #[arg(long, value_delimiter = ',')]
     pub backends: Vec<String>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }

@@ -76,9 +76,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
     )?;
     writeln!(out, "|---|---:|---|---|---:|---:|---:|---:|---:|")?;
     let result = (|| -> Result<()> {
+        let limits = super::limits(&a.limits);
         for file in &a.files {
+            limits
+                .check_file(file)
+                .with_context(|| format!("cannot read {}", file.display()))?;
             let cloud = read_points(file)?;
             let n = cloud.points.len();
+            // The CGAL backend's estimate, the larger one, covers every part of the bench.
+            limits
+                .check(n as u64, super::held_file_bytes(file), Backend::Cgal)
+                .with_context(|| format!("cannot triangulate {}", file.display()))?;
             let points = recentre(&cloud.points).points;
             drop(cloud);
             let name = file.file_name().map_or_else(

@@ -5,6 +5,7 @@ mod args;
 mod bench;
 pub mod exit;
 mod progress;
+mod signals;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,18 +16,20 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 
 use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
+use crownshape::limits::{available_memory, Limits, ResourceError};
 use crownshape::output::{
-    check_target, same_file, write_atomically, write_mesh, write_points, MeshFormat, Report,
-    Timings, WriteError, WriteOptions,
+    check_target, same_file, write_atomically, write_mesh, write_points, MeshFormat, PointFormat,
+    Report, Timings, WriteError, WriteOptions,
 };
 use crownshape::pipeline::{prepare_with, Prepared, Search};
-use crownshape::points::{read_points, ReadError};
+use crownshape::points::{quiet_parser_panics, read_points, Format, ReadError};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
 use args::{
-    BackendArg, Cli, Command, InputArgs, ReconstructArgs, SearchArg, SpectrumArgs, TriangulateArgs,
+    BackendArg, Cli, Command, InputArgs, LimitArgs, ReconstructArgs, SearchArg, SpectrumArgs,
+    TriangulateArgs,
 };
-use progress::Stage;
+use progress::{note, Stage};
 
 /// A mistake in the arguments, found before any work.
 #[derive(Debug, thiserror::Error)]
@@ -35,6 +38,10 @@ pub struct UsageError(String);
 
 /// Parse the arguments and run; every error has been turned into an exit code and a message.
 pub fn main() -> ExitCode {
+    // Panics inside the guarded third-party parsers are reported as read errors: keep their
+    // panic text off stderr. Any other panic is a bug: printed in full, then exit code 3.
+    quiet_parser_panics();
+    signals::install();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -43,7 +50,12 @@ pub fn main() -> ExitCode {
             return ExitCode::from(e.exit_code().clamp(0, 255) as u8);
         }
     };
-    match run(cli) {
+    let outcome = std::panic::catch_unwind(|| run(cli)).unwrap_or_else(|_| {
+        Err(anyhow::anyhow!(
+            "internal error (a bug in crownshape; the panic message is above): please report it"
+        ))
+    });
+    match outcome {
         Ok(code) => code,
         Err(err) => {
             if is_broken_pipe(&err) {
@@ -73,6 +85,9 @@ pub fn exit_code_for(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
         if cause.is::<NoValidAlpha>() {
             return exit::NO_VALID_ALPHA;
+        }
+        if cause.is::<ResourceError>() {
+            return exit::INTERNAL;
         }
         if cause.is::<ReadError>() || cause.is::<WriteError>() || cause.is::<UsageError>() {
             return exit::BAD_INPUT;
@@ -108,18 +123,55 @@ fn backend_name(b: BackendArg) -> &'static str {
     }
 }
 
+/// The limits the arguments ask for: `0` is no limit; without `--max-memory`, the memory
+/// available now.
+pub fn limits(a: &LimitArgs) -> Limits {
+    let (max_memory, memory_is_default) = match a.max_memory {
+        Some(0) => (None, false),
+        Some(m) => (Some(m), false),
+        None => (available_memory(), true),
+    };
+    Limits {
+        max_points: (a.max_points > 0).then_some(a.max_points),
+        max_memory,
+        memory_is_default,
+    }
+}
+
+/// The bytes of `input` its reader holds in memory while parsing: the whole file for text and
+/// PLY, nothing beyond the points for LAS/LAZ (read in batches).
+fn held_file_bytes(input: &Path) -> u64 {
+    match Format::from_path(input) {
+        Some(Format::Text | Format::Ply) => std::fs::metadata(input).map_or(0, |m| m.len()),
+        _ => 0,
+    }
+}
+
+/// Refuse a cloud over the limits, before it is triangulated.
+fn check_limits(limits: &Limits, input: &Path, points: usize, b: BackendArg) -> Result<()> {
+    limits
+        .check(points as u64, held_file_bytes(input), backend(b))
+        .with_context(|| format!("cannot triangulate {}", input.display()))
+}
+
 /// Read and triangulate, with spinners; returns the prepared cloud and the read time.
 fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
+    progress::set_verbose(common.verbose);
     // The global pool can be set once; a second call (tests in one process) keeps the first.
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(common.threads)
         .build_global();
+    let limits = limits(&common.limits);
+    limits
+        .check_file(&common.input)
+        .with_context(|| format!("cannot read {}", common.input.display()))?;
     let start = Instant::now();
     let stage = Stage::spinner(common.quiet, &format!("reading {}", common.input.display()));
     let cloud = read_points(&common.input);
     stage.finish();
     let cloud = cloud?;
     let read_s = start.elapsed().as_secs_f64();
+    check_limits(&limits, &common.input, cloud.points.len(), common.backend)?;
     let stage = Stage::spinner(
         common.quiet,
         &format!("triangulating {} points", cloud.points.len()),
@@ -153,6 +205,8 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
     let total = Instant::now();
     let input = a.common.input.clone();
     let output = a.output.clone().unwrap_or_else(|| default_output(&input));
+    refuse_input(&input, &output, "output mesh")?;
+    check_target(&output)?;
     let format = MeshFormat::from_path(&output)?;
     if a.ascii && format != MeshFormat::Ply {
         bail!(UsageError(format!(
@@ -160,12 +214,14 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
             output.display()
         )));
     }
-    refuse_input(&input, &output, "output mesh")?;
     if let Some(p) = &a.report {
         refuse_input(&input, p, "report")?;
+        check_target(p)?;
     }
     if let Some(p) = &a.boundary_points {
         refuse_input(&input, p, "boundary points file")?;
+        PointFormat::from_path(p)?;
+        check_target(p)?;
     }
     let search = match (a.alpha, a.search) {
         (Some(alpha), _) if !(alpha.is_finite() && alpha > 0.0) => {
@@ -204,8 +260,10 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let mesh = prepared.mesh(&crown);
     let opts = WriteOptions { ascii: a.ascii };
+    note(a.common.quiet, &format!("writing {}", output.display()));
     write_mesh(&output, &mesh, &opts)?;
     if let Some(p) = &a.boundary_points {
+        note(a.common.quiet, &format!("writing {}", p.display()));
         write_points(p, &mesh.vertices, &opts)?;
     }
     let write_s = start.elapsed().as_secs_f64();
@@ -353,11 +411,13 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
 fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {
     if let Some(p) = &a.tets {
         refuse_input(&a.common.input, p, "tetrahedra file")?;
+        check_target(p)?;
     }
     let (prepared, read_s) = read_and_prepare(&a.common)?;
     let t = &prepared.triangulation;
     if let Some(p) = &a.tets {
         let canonical = canonical_tets(t);
+        note(a.common.quiet, &format!("writing {}", p.display()));
         write_atomically(p, |w| write_tets(&canonical, w))?;
     }
     let mut out = std::io::stdout().lock();
@@ -403,6 +463,12 @@ mod tests {
         assert_eq!(exit_code_for(&cpp), exit::INTERNAL);
         let usage = anyhow::Error::new(UsageError("bad".into()));
         assert_eq!(exit_code_for(&usage), exit::BAD_INPUT);
+        let over = anyhow::Error::new(ResourceError::TooManyPoints {
+            points: 10,
+            limit: 5,
+        })
+        .context("cannot triangulate x.xyz");
+        assert_eq!(exit_code_for(&over), exit::INTERNAL);
         let other = anyhow::anyhow!("something else");
         assert_eq!(exit_code_for(&other), exit::INTERNAL);
         let pipe = anyhow::Error::new(std::io::Error::from(std::io::ErrorKind::BrokenPipe));

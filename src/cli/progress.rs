@@ -2,7 +2,23 @@
 //! only on a terminal and never with `--quiet`.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
+
+/// `--verbose`: stages are also announced as plain lines.
+static VERBOSE: AtomicBool = AtomicBool::new(false);
+
+/// Turn the plain stage lines of `--verbose` on or off.
+pub fn set_verbose(on: bool) {
+    VERBOSE.store(on, Ordering::Relaxed);
+}
+
+/// Announce a stage on its own line when `--verbose` is on (never with `--quiet`).
+pub fn note(quiet: bool, message: &str) {
+    if !quiet && VERBOSE.load(Ordering::Relaxed) {
+        eprintln!("crownshape: {message}");
+    }
+}
 
 /// A stage's progress indicator.
 pub struct Stage {
@@ -12,6 +28,7 @@ pub struct Stage {
 impl Stage {
     /// A spinner with `message`, ticking by itself.
     pub fn spinner(quiet: bool, message: &str) -> Stage {
+        note(quiet, message);
         let bar = ProgressBar::with_draw_target(None, target(quiet));
         bar.set_style(
             ProgressStyle::with_template("{spinner} {msg} {elapsed}")
@@ -24,6 +41,7 @@ impl Stage {
 
     /// A bar from 0 to 1000 with `message`.
     pub fn bar(quiet: bool, message: &str) -> Stage {
+        note(quiet, message);
         let bar = ProgressBar::with_draw_target(Some(1000), target(quiet));
         bar.set_style(
             ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed}")

@@ -9,6 +9,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{is_separator, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, MutexGuard};
 
 use super::error::WriteError;
 
@@ -21,6 +22,40 @@ const TEMP_ATTEMPTS: u64 = 64;
 
 /// Process-wide counter making temporary names unique among this process's threads.
 static NEXT_TEMP: AtomicU64 = AtomicU64::new(0);
+
+/// The temporary files of the writes in progress. A write is registered while its file is
+/// created and unregistered while it is renamed or removed, both under this lock, so that
+/// [`remove_temp_files_then`] (a signal handler) sees every temporary file that exists.
+static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn in_flight() -> MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while holding the lock leaves the list as valid as before: use it anyway.
+    IN_FLIGHT.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes the temporary file of every write in progress (in any thread), then runs `then` with
+/// their number while no write can start, finish or clean up: the registry stays locked until
+/// `then` returns. For a signal handler that ends the process in `then` (Ctrl-C): afterwards no
+/// temporary file is left and every target is either untouched or completely replaced.
+pub fn remove_temp_files_then<T>(then: impl FnOnce(usize) -> T) -> T {
+    remove_matching_then(|_| true, then)
+}
+
+/// [`remove_temp_files_then`] for the temporary files `select` picks (tests pick their own).
+fn remove_matching_then<T>(select: impl Fn(&Path) -> bool, then: impl FnOnce(usize) -> T) -> T {
+    let mut list = in_flight();
+    let before = list.len();
+    list.retain(|temp| {
+        if select(temp) {
+            let _ = fs::remove_file(temp);
+            false
+        } else {
+            true
+        }
+    });
+    let n = before - list.len();
+    then(n)
+}
 
 /// Checks that `path` can be the target of a write, without touching the file system beyond
 /// looking: it has a file name, is not a directory, and its parent directory exists.
@@ -92,7 +127,12 @@ pub fn write_atomically(
         .filter(|m| m.is_file())
         .map(|m| m.permissions());
 
-    let (file, temp) = create_temp(path, dir, &NEXT_TEMP)?;
+    let (file, temp) = {
+        let mut list = in_flight();
+        let (file, temp) = create_temp(path, dir, &NEXT_TEMP)?;
+        list.push(temp.clone());
+        (file, temp)
+    };
     // Declared before the writer, so it is dropped after it: the file is closed before removal.
     let mut guard = TempGuard {
         path: temp,
@@ -120,12 +160,25 @@ pub fn write_atomically(
         // Best effort: failing to copy the mode is no reason to fail the write.
         let _ = fs::set_permissions(&guard.path, permissions);
     }
-    fs::rename(&guard.path, path).map_err(|source| WriteError::Rename {
-        path: path.to_path_buf(),
-        temp: guard.path.clone(),
-        source,
-    })?;
-    guard.armed = false;
+    {
+        let mut list = in_flight();
+        if !list.contains(&guard.path) {
+            // Removed by `remove_temp_files_then`: the process is ending; do not rename.
+            guard.armed = false;
+            return Err(WriteError::Write {
+                path: path.to_path_buf(),
+                temp: guard.path.clone(),
+                source: io::Error::new(io::ErrorKind::Interrupted, "interrupted"),
+            });
+        }
+        fs::rename(&guard.path, path).map_err(|source| WriteError::Rename {
+            path: path.to_path_buf(),
+            temp: guard.path.clone(),
+            source,
+        })?;
+        list.retain(|p| p != &guard.path);
+        guard.armed = false;
+    }
     sync_dir(dir);
     Ok(())
 }
@@ -171,8 +224,10 @@ struct TempGuard {
 impl Drop for TempGuard {
     fn drop(&mut self) {
         if self.armed {
+            let mut list = in_flight();
             // Nothing better to do if this fails: the original error is the one to report.
             let _ = fs::remove_file(&self.path);
+            list.retain(|p| p != &self.path);
         }
     }
 }
@@ -307,6 +362,29 @@ mod tests {
         assert!(result.is_err());
         assert_eq!(fs::read(&target).expect("read"), b"old");
         assert_eq!(listing(dir.path()), ["p.xyz"]);
+    }
+
+    #[test]
+    fn temp_files_in_flight_are_removed_on_request_and_the_write_then_fails() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let target = dir.path().join("sig.ply");
+        fs::write(&target, b"previous").expect("seed");
+        let err = write_atomically(&target, |w| {
+            w.write_all(b"partial")?;
+            // What a signal handler does mid-write (here without ending the process).
+            // Only this test's files: other tests write in parallel.
+            let removed = remove_matching_then(|p| p.starts_with(dir.path()), |n| n);
+            assert_eq!(removed, 1);
+            assert_eq!(listing(dir.path()), ["sig.ply"]);
+            w.write_all(b" more")
+        })
+        .expect_err("the write is abandoned");
+        assert!(matches!(err, WriteError::Write { .. }), "{err:?}");
+        assert_eq!(fs::read(&target).expect("read"), b"previous");
+        assert_eq!(listing(dir.path()), ["sig.ply"]);
+        // Later writes work as before.
+        write_atomically(&target, |w| w.write_all(b"new")).expect("write");
+        assert_eq!(fs::read(&target).expect("read"), b"new");
     }
 
     #[test]

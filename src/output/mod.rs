@@ -18,7 +18,7 @@ mod mesh;
 mod points;
 mod report;
 
-pub use atomic::{check_target, same_file, write_atomically};
+pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
 pub use mesh::{encode_mesh, write_mesh, Mesh};
