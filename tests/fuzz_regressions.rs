@@ -66,11 +66,11 @@ fn read_las_regressions() {
             // laz recurses once per decoded "switch sequence" symbol: deep enough here to
             // overflow a 2 MiB test-thread stack (and the fuzzer's 8 MiB main stack under ASan)
             // before the data runs out. On the reader's deep-stack decoder thread it ends in an
-            // error: the data's end, or the stack bound ("recursed too deep").
+            // error: the data's end (`LasTruncated`), or the stack bound ("recursed too deep").
             let err = result.as_ref().expect_err(&name);
             let text = chain(err);
             assert!(
-                text.contains("recursed too deep") || text.contains("fill whole buffer"),
+                text.contains("recursed too deep") || matches!(err, ReadError::LasTruncated { .. }),
                 "{name}: {text}"
             );
         }

@@ -132,9 +132,14 @@ pub fn pipeline(data: &[u8]) -> Option<usize> {
         .crown(Search::Exact, Criterion::default(), &mut |_| {})
         .ok()?;
     assert!(crown.found.valid && crown.found.report.is_valid_crown());
+    // The volume is a sum of double determinants: a valid but nearly flat crown (four points
+    // an ulp off one plane; found by this target) has a volume that rounds to 0, or a hair below.
+    let extent = cloud.points.iter().fold(0.0f64, |m, p| {
+        m.max((*p - cloud.points[0]).abs().max_element())
+    });
     assert!(
-        crown.volume.is_finite() && crown.volume > 0.0,
-        "{}",
+        crown.volume.is_finite() && crown.volume >= -1e-12 * extent.powi(3),
+        "volume {} for extent {extent}",
         crown.volume
     );
     assert!(crown.area.is_finite() && crown.area > 0.0, "{}", crown.area);
