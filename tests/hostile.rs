@@ -337,7 +337,8 @@ fn markdown(rows: &[Row]) -> String {
     for (k, r) in rows.iter().enumerate() {
         writeln!(
             out,
-            "| {} | {} | `crownshape {}` | {} | `{}` | {:.2} |",
+            // Double backticks: some messages quote with single ones.
+            "| {} | {} | ``crownshape {}`` | {} | ``{}`` | {:.2} |",
             k + 1,
             cell(r.name),
             cell(&r.command),
