@@ -512,3 +512,26 @@ fn resource_limits_exit_3_before_triangulating() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!out.exists());
 }
+
+/// A reader that stops early (`| head -1`) closes stdout: crownshape exits 0, silently.
+#[test]
+fn a_closed_stdout_exits_quietly() {
+    use std::io::BufRead;
+    use std::process::Stdio;
+    // About 110 KB of rows: more than a pipe holds, so writing meets the closed pipe.
+    let mut child = bin()
+        .args(["spectrum", s(&sample()), "--samples", "1000", "-q"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.contains("alpha"), "{first}");
+    // The reader is dropped here: the pipe's read end is closed.
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stderr.is_empty(), "{}", stderr(&out));
+}
