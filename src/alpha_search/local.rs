@@ -255,19 +255,34 @@ struct Repair<'a> {
 }
 
 impl<'a> Repair<'a> {
+    /// Make `c` interior or exterior; the verdicts of its four vertices (the only stars it is
+    /// in) are forgotten.
     fn set(&mut self, c: u32, inside: bool) {
         self.interior[c as usize] = inside;
+        for v in self.t.cells[c as usize] {
+            self.known[v as usize] = Known::Unknown;
+        }
     }
 
+    /// Whether `v`'s star is not a disk, from the cache while no cell of the star changed.
     fn defective(&mut self, v: u32) -> bool {
-        !self
-            .stars
-            .parts(self.t, self.complex, &self.interior, v)
-            .is_manifold()
+        match self.known[v as usize] {
+            Known::Clean => false,
+            Known::Defective => true,
+            Known::Unknown => {
+                let bad = !self
+                    .stars
+                    .parts(self.t, self.complex, &self.interior, v)
+                    .is_manifold();
+                self.known[v as usize] = if bad { Known::Defective } else { Known::Clean };
+                bad
+            }
+        }
     }
 
     /// The exterior cells around `v` that touch its interior cells (all its cells if it has
-    /// none), into `self.candidates`, sorted by radius (ties by id).
+    /// none), into `self.candidates`, by radius (ties by id): sorted when the look-ahead reads
+    /// more than the first, else with only the smallest first.
     fn gather_candidates(&mut self, v: u32) {
         self.candidates.clear();
         self.stars.frontier(
@@ -278,8 +293,15 @@ impl<'a> Repair<'a> {
             &mut self.candidates,
         );
         let r = &self.radii.cell;
-        self.candidates
-            .sort_unstable_by(|&x, &y| r[x as usize].total_cmp(&r[y as usize]).then(x.cmp(&y)));
+        let order = |x: &u32, y: &u32| r[*x as usize].total_cmp(&r[*y as usize]).then(x.cmp(y));
+        if self.lookahead > 1 {
+            self.candidates.sort_unstable_by(order);
+        } else if let Some(k) = (0..self.candidates.len())
+            .min_by(|&i, &j| order(&self.candidates[i], &self.candidates[j]))
+        {
+            // Only the first is used: bring the smallest to the front without sorting.
+            self.candidates.swap(0, k);
+        }
     }
 
     /// The defective vertices of cell `c`.
