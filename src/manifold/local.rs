@@ -57,93 +57,145 @@ fn star_adjacency(t: &Triangulation, star: &[u32], v: u32, out: &mut Vec<[u32; 3
     }
 }
 
-/// The pieces of a star given its cells' interior flags and its adjacency.
-fn parts_of(
-    star: &[u32],
-    interior: &[bool],
-    adjacent: &[[u32; 3]],
-    parent: &mut Vec<u32>,
-) -> VertexParts {
-    if star.len() < 64 {
-        parts_of_64(star, interior, adjacent)
-    } else if star.len() < 128 {
-        parts_of_128(star, interior, adjacent)
-    } else {
-        parts_of_large(star, interior, adjacent, parent)
-    }
+/// A set of places in a star (its cells, then the infinite side) as the bits of an unsigned
+/// integer: `u64` for stars of fewer than 64 cells, `u128` for fewer than 128.
+trait Mask:
+    Copy
+    + Eq
+    + std::ops::BitAnd<Output = Self>
+    + std::ops::BitOr<Output = Self>
+    + std::ops::BitOrAssign
+    + std::ops::BitAndAssign
+    + std::ops::Not<Output = Self>
+{
+    const BITS: usize;
+    const ZERO: Self;
+    fn bit(k: usize) -> Self;
+    /// The lowest set bit alone.
+    fn lowest(self) -> Self;
+    /// Clear the lowest set bit and return its place.
+    fn pop_lowest(&mut self) -> usize;
+    /// The `n` lowest bits (`n < BITS`).
+    fn low(n: usize) -> Self;
 }
 
-/// Defines a [`parts_of`] for stars of fewer than `$n` cells whose nodes (the cells, then the
-/// infinite side as node `n`) are the bits of a `$bits`; each piece is grown by a breadth-first
-/// search over masks.
-macro_rules! parts_of_bits {
-    ($name:ident, $bits:ty, $n:expr) => {
-        fn $name(star: &[u32], interior: &[bool], adjacent: &[[u32; 3]]) -> VertexParts {
-            let n = star.len();
-            let infinite = (1 as $bits) << n;
-            let mut inside: $bits = 0;
-            for (k, &c) in star.iter().enumerate() {
-                if interior[c as usize] {
-                    inside |= 1 << k;
-                }
+macro_rules! impl_mask {
+    ($t:ty) => {
+        impl Mask for $t {
+            const BITS: usize = <$t>::BITS as usize;
+            const ZERO: Self = 0;
+            fn bit(k: usize) -> Self {
+                1 << k
             }
-            // Neighbours of each node through a facet through the vertex.
-            let mut adj: [$bits; $n] = [0; $n];
-            let mut hull: $bits = 0;
-            for (k, a) in adjacent.iter().enumerate() {
-                for &j in a {
-                    if j == HULL {
-                        hull |= 1 << k;
-                    } else {
-                        adj[k] |= 1 << j;
-                    }
-                }
+            fn lowest(self) -> Self {
+                self & self.wrapping_neg()
             }
-            let mut outside = !inside & (infinite - 1);
-            if hull != 0 {
-                // The infinite side touches every cell with a hull facet through the vertex.
-                adj[n] = hull;
-                for (k, a) in adj.iter_mut().enumerate().take(n) {
-                    if hull >> k & 1 == 1 {
-                        *a |= infinite;
-                    }
-                }
-                outside |= infinite;
+            fn pop_lowest(&mut self) -> usize {
+                let b = self.trailing_zeros() as usize;
+                *self &= *self - 1;
+                b
             }
-            let pieces = |mut left: $bits| -> u32 {
-                let kind = left;
-                let mut count = 0;
-                while left != 0 {
-                    count += 1;
-                    let mut frontier = left & left.wrapping_neg();
-                    left &= !frontier;
-                    while frontier != 0 {
-                        let mut next = (0 as $bits);
-                        let mut f = frontier;
-                        while f != 0 {
-                            let b = f.trailing_zeros() as usize;
-                            f &= f - 1;
-                            next |= adj[b];
-                        }
-                        frontier = next & left & kind;
-                        left &= !frontier;
-                    }
-                }
-                count
-            };
-            VertexParts {
-                interior: pieces(inside),
-                exterior: pieces(outside),
+            fn low(n: usize) -> Self {
+                (1 << n) - 1
             }
         }
     };
 }
+impl_mask!(u64);
+impl_mask!(u128);
 
-parts_of_bits!(parts_of_64, u64, 64);
-parts_of_bits!(parts_of_128, u128, 128);
+/// For the star of `v` (ascending cell ids, fewer than `M::BITS` cells), the neighbours through
+/// the facets through `v` of each cell as a mask over the star's places, the infinite side as
+/// place `n`, and then the infinite side's own mask: `n + 1` masks appended to `out`.
+fn star_masks<M: Mask>(t: &Triangulation, star: &[u32], v: u32, out: &mut Vec<M>) {
+    let n = star.len();
+    debug_assert!(n < M::BITS);
+    let base = out.len();
+    out.resize(base + n + 1, M::ZERO);
+    for (k, &c) in star.iter().enumerate() {
+        let c = c as usize;
+        for (i, &w) in t.cells[c].iter().enumerate() {
+            if w == v {
+                continue;
+            }
+            // The cell across a facet through v has v too, so it is in the star.
+            let across = t.neighbors[c][i];
+            let j = if across == NO_CELL {
+                n
+            } else {
+                star.binary_search(&across).unwrap_or(n)
+            };
+            out[base + k] |= M::bit(j);
+            if j == n {
+                out[base + n] |= M::bit(k);
+            }
+        }
+    }
+}
 
-/// [`parts_of`] by union-find, for stars of any size.
-fn parts_of_large(
+/// The places of the star's interior cells.
+fn inside_mask<M: Mask>(star: &[u32], interior: &[bool]) -> M {
+    let mut inside = M::ZERO;
+    for (k, &c) in star.iter().enumerate() {
+        if interior[c as usize] {
+            inside |= M::bit(k);
+        }
+    }
+    inside
+}
+
+/// The pieces of a star from its [`star_masks`] and its cells' interior flags.
+fn parts_from_masks<M: Mask>(star: &[u32], interior: &[bool], masks: &[M]) -> VertexParts {
+    let n = star.len();
+    let inside: M = inside_mask(star, interior);
+    let mut outside = !inside & M::low(n);
+    if masks[n] != M::ZERO {
+        outside |= M::bit(n);
+    }
+    VertexParts {
+        interior: pieces(masks, inside),
+        exterior: pieces(masks, outside),
+    }
+}
+
+/// The connected pieces of the places in `kind`, joined through `adj`, each grown by a
+/// breadth-first search over masks.
+fn pieces<M: Mask>(adj: &[M], kind: M) -> u32 {
+    let mut left = kind;
+    let mut count = 0;
+    while left != M::ZERO {
+        count += 1;
+        let mut frontier = left.lowest();
+        left &= !frontier;
+        while frontier != M::ZERO {
+            let mut next = M::ZERO;
+            let mut f = frontier;
+            while f != M::ZERO {
+                next |= adj[f.pop_lowest()];
+            }
+            frontier = next & left;
+            left &= !frontier;
+        }
+    }
+    count
+}
+
+/// The exterior cells of a star that share a facet through the vertex with an interior one,
+/// from its [`star_masks`], into `out`.
+fn frontier_from_masks<M: Mask>(star: &[u32], interior: &[bool], masks: &[M], out: &mut Vec<u32>) {
+    let inside: M = inside_mask(star, interior);
+    // (The infinite side's place is never in `inside`.)
+    let mut outside = !inside & M::low(star.len());
+    while outside != M::ZERO {
+        let k = outside.pop_lowest();
+        if masks[k] & inside != M::ZERO {
+            out.push(star[k]);
+        }
+    }
+}
+
+/// The pieces of a star by union-find over its places, for stars of any size.
+fn parts_by_union_find(
     star: &[u32],
     interior: &[bool],
     adjacent: &[[u32; 3]],
@@ -234,7 +286,9 @@ pub struct StarScratch {
     parent: Vec<u32>,
 }
 
-/// The interior and exterior pieces of the star of `v` at `interior`.
+/// The interior and exterior pieces of the star of `v` at `interior`, by union-find over the
+/// star's places (the slow, plain way; [`LocalStars`] is the fast one, and tests hold the two
+/// to each other).
 pub fn vertex_parts(
     t: &Triangulation,
     complex: &Complex,
@@ -248,20 +302,91 @@ pub fn vertex_parts(
     }
     scratch.adjacent.clear();
     star_adjacency(t, star, v, &mut scratch.adjacent);
-    parts_of(star, interior, &scratch.adjacent, &mut scratch.parent)
+    parts_by_union_find(star, interior, &scratch.adjacent, &mut scratch.parent)
 }
 
 /// [`vertex_parts`] for many calls on the same triangulation: each star's adjacency is worked
-/// out once, when first needed, and kept, so a repeated test reads only the star, its adjacency
-/// and the interior flags.
+/// out once, when first needed, and kept (as bit masks for stars of fewer than 128 cells, as
+/// places for larger ones), so a repeated test reads only the star, its adjacency and the
+/// interior flags.
 #[derive(Debug, Clone)]
 pub struct LocalStars {
-    /// Where each vertex's adjacency starts in `adjacent` (`u32::MAX`: not yet worked out).
+    /// Where each vertex's adjacency starts in the store for its star's size (`u32::MAX`: not
+    /// yet worked out).
     start: Vec<u32>,
+    masks64: Vec<u64>,
+    masks128: Vec<u128>,
     adjacent: Vec<[u32; 3]>,
     /// Whether each vertex is on the convex hull.
     on_hull: Vec<bool>,
     parent: Vec<u32>,
+}
+
+/// A star's adjacency, in the form its size calls for.
+enum Adjacency<S64, S128, SP> {
+    M64(S64),
+    M128(S128),
+    Places(SP),
+}
+
+/// Borrowed from [`LocalStars`].
+type Kept<'s> = Adjacency<&'s [u64], &'s [u128], &'s [[u32; 3]]>;
+/// Worked out by the parallel survey, to be kept.
+type Found = Adjacency<Vec<u64>, Vec<u128>, Vec<[u32; 3]>>;
+
+impl Found {
+    fn work_out(t: &Triangulation, star: &[u32], v: u32) -> Found {
+        let n = star.len();
+        if n < 64 {
+            let mut m = Vec::with_capacity(n + 1);
+            star_masks(t, star, v, &mut m);
+            Adjacency::M64(m)
+        } else if n < 128 {
+            let mut m = Vec::with_capacity(n + 1);
+            star_masks(t, star, v, &mut m);
+            Adjacency::M128(m)
+        } else {
+            let mut a = Vec::with_capacity(n);
+            star_adjacency(t, star, v, &mut a);
+            Adjacency::Places(a)
+        }
+    }
+
+    fn kept(&self) -> Kept<'_> {
+        match self {
+            Adjacency::M64(m) => Adjacency::M64(m),
+            Adjacency::M128(m) => Adjacency::M128(m),
+            Adjacency::Places(a) => Adjacency::Places(a),
+        }
+    }
+}
+
+impl Kept<'_> {
+    fn parts(&self, star: &[u32], interior: &[bool], parent: &mut Vec<u32>) -> VertexParts {
+        match self {
+            Adjacency::M64(m) => parts_from_masks(star, interior, m),
+            Adjacency::M128(m) => parts_from_masks(star, interior, m),
+            Adjacency::Places(a) => parts_by_union_find(star, interior, a, parent),
+        }
+    }
+
+    fn frontier(&self, star: &[u32], interior: &[bool], out: &mut Vec<u32>) {
+        match self {
+            Adjacency::M64(m) => frontier_from_masks(star, interior, m, out),
+            Adjacency::M128(m) => frontier_from_masks(star, interior, m, out),
+            Adjacency::Places(adjacent) => {
+                for (k, &c) in star.iter().enumerate() {
+                    if !interior[c as usize]
+                        && adjacent[k]
+                            .iter()
+                            .any(|&a| a != HULL && interior[star[a as usize] as usize])
+                    {
+                        out.push(c);
+                    }
+                }
+            }
+        }
+    }
 }
 
 impl LocalStars {
@@ -280,10 +405,56 @@ impl LocalStars {
         }
         LocalStars {
             start: vec![u32::MAX; t.num_vertices()],
+            masks64: Vec::new(),
+            masks128: Vec::new(),
             adjacent: Vec::new(),
             on_hull,
             parent: Vec::new(),
         }
+    }
+
+    /// The adjacency of the star of `v` kept so far, if any.
+    fn kept(&self, star: &[u32], v: u32) -> Option<Kept<'_>> {
+        let at = self.start[v as usize];
+        if at == u32::MAX {
+            return None;
+        }
+        let (at, n) = (at as usize, star.len());
+        Some(if n < 64 {
+            Adjacency::M64(&self.masks64[at..=at + n])
+        } else if n < 128 {
+            Adjacency::M128(&self.masks128[at..=at + n])
+        } else {
+            Adjacency::Places(&self.adjacent[at..at + n])
+        })
+    }
+
+    /// Keep a star's adjacency.
+    fn keep(&mut self, v: u32, found: &Found) {
+        let at = match found {
+            Adjacency::M64(m) => {
+                self.masks64.extend_from_slice(m);
+                self.masks64.len() - m.len()
+            }
+            Adjacency::M128(m) => {
+                self.masks128.extend_from_slice(m);
+                self.masks128.len() - m.len()
+            }
+            Adjacency::Places(a) => {
+                self.adjacent.extend_from_slice(a);
+                self.adjacent.len() - a.len()
+            }
+        };
+        self.start[v as usize] = at as u32;
+    }
+
+    /// The adjacency of the star of `v`, worked out and kept if it was not yet.
+    fn adjacency(&mut self, t: &Triangulation, star: &[u32], v: u32) -> Kept<'_> {
+        if self.start[v as usize] == u32::MAX {
+            let found = Found::work_out(t, star, v);
+            self.keep(v, &found);
+        }
+        self.kept(star, v).expect("kept just now")
     }
 
     /// The interior and exterior pieces of the star of `v` at `interior`.
@@ -295,17 +466,20 @@ impl LocalStars {
         v: u32,
     ) -> VertexParts {
         let star = complex.star(v);
-        if let Some(p) = uniform_parts(star, interior, || self.on_hull[v as usize]) {
-            return p;
-        }
-        let mut at = self.start[v as usize];
-        if at == u32::MAX {
-            at = self.adjacent.len() as u32;
-            star_adjacency(t, star, v, &mut self.adjacent);
-            self.start[v as usize] = at;
-        }
-        let adjacent = &self.adjacent[at as usize..at as usize + star.len()];
-        parts_of(star, interior, adjacent, &mut self.parent)
+        let mut parent = std::mem::take(&mut self.parent);
+        // A kept adjacency answers for stars of one kind too (a real star is connected through
+        // its facets), in the same pass; without one, such a star needs none.
+        let p = match self.kept(star, v) {
+            Some(kept) => kept.parts(star, interior, &mut parent),
+            None => {
+                uniform_parts(star, interior, || self.on_hull[v as usize]).unwrap_or_else(|| {
+                    self.adjacency(t, star, v)
+                        .parts(star, interior, &mut parent)
+                })
+            }
+        };
+        self.parent = parent;
+        p
     }
 
     /// [`LocalStars::parts`] of every vertex, in parallel, keeping the adjacency of every star
@@ -317,28 +491,24 @@ impl LocalStars {
         interior: &[bool],
     ) -> Vec<VertexParts> {
         let this = &*self;
-        let found: Vec<(VertexParts, Option<Vec<[u32; 3]>>)> = (0..t.num_vertices() as u32)
+        let found: Vec<(VertexParts, Option<Found>)> = (0..t.num_vertices() as u32)
             .into_par_iter()
             .map_init(Vec::new, |parent, v| {
                 let star = complex.star(v);
+                if let Some(kept) = this.kept(star, v) {
+                    return (kept.parts(star, interior, parent), None);
+                }
                 if let Some(p) = uniform_parts(star, interior, || this.on_hull[v as usize]) {
                     return (p, None);
                 }
-                let at = this.start[v as usize];
-                if at != u32::MAX {
-                    let adjacent = &this.adjacent[at as usize..at as usize + star.len()];
-                    return (parts_of(star, interior, adjacent, parent), None);
-                }
-                let mut adjacent = Vec::with_capacity(star.len());
-                star_adjacency(t, star, v, &mut adjacent);
-                (parts_of(star, interior, &adjacent, parent), Some(adjacent))
+                let found = Found::work_out(t, star, v);
+                (found.kept().parts(star, interior, parent), Some(found))
             })
             .collect();
         let mut parts = Vec::with_capacity(found.len());
-        for (v, (p, adjacent)) in found.into_iter().enumerate() {
-            if let Some(a) = adjacent {
-                self.start[v] = self.adjacent.len() as u32;
-                self.adjacent.extend_from_slice(&a);
+        for (v, (p, adjacency)) in found.into_iter().enumerate() {
+            if let Some(a) = adjacency {
+                self.keep(v as u32, &a);
             }
             parts.push(p);
         }
@@ -360,22 +530,7 @@ impl LocalStars {
             out.extend_from_slice(star);
             return;
         }
-        let mut at = self.start[v as usize];
-        if at == u32::MAX {
-            at = self.adjacent.len() as u32;
-            star_adjacency(t, star, v, &mut self.adjacent);
-            self.start[v as usize] = at;
-        }
-        let adjacent = &self.adjacent[at as usize..at as usize + star.len()];
-        for (k, &c) in star.iter().enumerate() {
-            if !interior[c as usize]
-                && adjacent[k]
-                    .iter()
-                    .any(|&a| a != HULL && interior[star[a as usize] as usize])
-            {
-                out.push(c);
-            }
-        }
+        self.adjacency(t, star, v).frontier(star, interior, out);
     }
 }
 
@@ -496,14 +651,83 @@ mod tests {
                 let star = k.star(v);
                 let mut adjacent = Vec::new();
                 star_adjacency(&t, star, v, &mut adjacent);
-                let large = parts_of_large(star, &interior, &adjacent, &mut Vec::new());
-                assert_eq!(parts_of_128(star, &interior, &adjacent), large);
-                if star.len() < 64 {
-                    assert_eq!(parts_of_64(star, &interior, &adjacent), large);
+                let plain = parts_by_union_find(star, &interior, &adjacent, &mut Vec::new());
+                if star.len() < 128 {
+                    let mut m128: Vec<u128> = Vec::new();
+                    star_masks(&t, star, v, &mut m128);
+                    assert_eq!(parts_from_masks(star, &interior, &m128), plain);
                 }
+                if star.len() < 64 {
+                    let mut m64: Vec<u64> = Vec::new();
+                    star_masks(&t, star, v, &mut m64);
+                    assert_eq!(parts_from_masks(star, &interior, &m64), plain);
+                }
+                // The frontier read off the kept adjacency is the one read off the places.
+                let mut frontier = Vec::new();
+                stars.frontier(&t, &k, &interior, v, &mut frontier);
+                let expected: Vec<u32> = if star.iter().any(|&c| interior[c as usize]) {
+                    (0..star.len())
+                        .filter(|&i| {
+                            !interior[star[i] as usize]
+                                && adjacent[i]
+                                    .iter()
+                                    .any(|&a| a != HULL && interior[star[a as usize] as usize])
+                        })
+                        .map(|i| star[i])
+                        .collect()
+                } else {
+                    star.to_vec()
+                };
+                assert_eq!(frontier, expected, "vertex {v}");
             }
             // The sets are random enough to exercise the failing side too.
             assert!(pinched > 0, "density {density}");
+        }
+    }
+
+    /// The centre of points on a sphere has a star of hundreds of cells: the union-find store,
+    /// and the u128 masks of the middle-sized stars on the way, agree with the plain test.
+    #[test]
+    fn stars_of_every_size_agree_with_the_plain_test() {
+        let mut rng = SplitMix64(11);
+        let mut points = vec![glam::DVec3::ZERO];
+        for n in [40usize, 90, 400] {
+            points.truncate(1);
+            for _ in 0..n {
+                let p = glam::DVec3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5);
+                points.push(p.normalize());
+            }
+            let t = RustTriangulator.triangulate(&points).unwrap();
+            let k = Complex::new(&t);
+            let centre = t.vertex_of_point[0];
+            let size = k.star(centre).len();
+            assert!(size >= 2 * n - 4, "{n} points: star of {size}");
+            let mut stars = LocalStars::new(&t);
+            for density in [0.2, 0.5, 0.8] {
+                let interior: Vec<bool> =
+                    (0..t.num_cells()).map(|_| rng.unit() < density).collect();
+                let plain = vertex_parts(&t, &k, &interior, centre, &mut StarScratch::default());
+                assert_eq!(
+                    stars.parts(&t, &k, &interior, centre),
+                    plain,
+                    "{n} {density}"
+                );
+                let mut frontier = Vec::new();
+                stars.frontier(&t, &k, &interior, centre, &mut frontier);
+                let star = k.star(centre);
+                let mut adjacent = Vec::new();
+                star_adjacency(&t, star, centre, &mut adjacent);
+                let expected: Vec<u32> = (0..star.len())
+                    .filter(|&i| {
+                        !interior[star[i] as usize]
+                            && adjacent[i]
+                                .iter()
+                                .any(|&a| a != HULL && interior[star[a as usize] as usize])
+                    })
+                    .map(|i| star[i])
+                    .collect();
+                assert_eq!(frontier, expected, "{n} {density}");
+            }
         }
     }
 }
