@@ -247,8 +247,12 @@ struct Repair<'a> {
     known: Vec<Known>,
     added: Vec<bool>,
     added_order: Vec<u32>,
-    /// Defective vertices keyed by the smallest exterior cell around them, smallest first.
-    heap: BinaryHeap<Reverse<(Key, u32)>>,
+    /// Defective vertices keyed by the smallest exterior cell around them, smallest first,
+    /// with that cell and the vertex's star version when it was queued.
+    heap: BinaryHeap<Reverse<(Key, u32, u32, u32)>>,
+    /// How many cells of each vertex's star the repair has added: an entry of the queue is
+    /// current while its vertex's version is the one it was queued with.
+    version: Vec<u32>,
     candidates: Vec<u32>,
     lookahead: usize,
     repairs: usize,
@@ -281,8 +285,7 @@ impl<'a> Repair<'a> {
     }
 
     /// The exterior cells around `v` that touch its interior cells (all its cells if it has
-    /// none), into `self.candidates`, by radius (ties by id): sorted when the look-ahead reads
-    /// more than the first, else with only the smallest first.
+    /// none), into `self.candidates`, sorted by radius (ties by id), for the look-ahead.
     fn gather_candidates(&mut self, v: u32) {
         self.candidates.clear();
         self.stars.frontier(
@@ -293,15 +296,8 @@ impl<'a> Repair<'a> {
             &mut self.candidates,
         );
         let r = &self.radii.cell;
-        let order = |x: &u32, y: &u32| r[*x as usize].total_cmp(&r[*y as usize]).then(x.cmp(y));
-        if self.lookahead > 1 {
-            self.candidates.sort_unstable_by(order);
-        } else if let Some(k) = (0..self.candidates.len())
-            .min_by(|&i, &j| order(&self.candidates[i], &self.candidates[j]))
-        {
-            // Only the first is used: bring the smallest to the front without sorting.
-            self.candidates.swap(0, k);
-        }
+        self.candidates
+            .sort_unstable_by(|&x, &y| r[x as usize].total_cmp(&r[y as usize]).then(x.cmp(&y)));
     }
 
     /// The defective vertices of cell `c`.
@@ -327,37 +323,38 @@ impl<'a> Repair<'a> {
         let smallest = self
             .candidates
             .iter()
-            .map(|&c| r[c as usize])
-            .min_by(f64::total_cmp);
-        if let Some(key) = smallest {
-            self.heap.push(Reverse((Key(key), v)));
+            .copied()
+            .min_by(|&x, &y| r[x as usize].total_cmp(&r[y as usize]).then(x.cmp(&y)));
+        if let Some(c) = smallest {
+            let key = Key(r[c as usize]);
+            self.heap
+                .push(Reverse((key, v, self.version[v as usize], c)));
         }
     }
 
     fn add(&mut self, c: u32) {
+        for v in self.t.cells[c as usize] {
+            self.version[v as usize] += 1;
+        }
         self.set(c, true);
         self.added[c as usize] = true;
         self.added_order.push(c);
     }
 
     /// Empty the queue: repair defects in key order.
+    ///
+    /// Only `add` changes the interior set while the queue is in use, and it re-examines the
+    /// four vertices whose stars it changed, so an entry whose vertex's star has changed since
+    /// has a successor in the queue and is dropped; a current entry's vertex is still defective
+    /// and its cell still the cheapest around it.
     fn run(&mut self) {
-        while let Some(Reverse((Key(key), v))) = self.heap.pop() {
-            if !self.defective(v) {
-                continue;
-            }
-            self.gather_candidates(v);
-            let Some(&smallest) = self.candidates.first() else {
-                continue;
-            };
-            let r0 = self.radii.cell[smallest as usize];
-            if r0.total_cmp(&key) == Ordering::Greater {
-                // Stale key: cheaper cells around it were added since; wait in line again.
-                self.heap.push(Reverse((Key(r0), v)));
+        while let Some(Reverse((_, v, version, smallest))) = self.heap.pop() {
+            if version != self.version[v as usize] {
                 continue;
             }
             let mut choice = smallest;
             if self.lookahead > 1 {
+                self.gather_candidates(v);
                 let mut best_gain = 0isize;
                 for k in 0..self.candidates.len().min(self.lookahead) {
                     let c = self.candidates[k];
@@ -557,6 +554,7 @@ pub fn local(
         added: vec![false; t.num_cells()],
         added_order: Vec::new(),
         heap: BinaryHeap::new(),
+        version: vec![0; t.num_vertices()],
         candidates: Vec::new(),
         lookahead: options.lookahead,
         repairs: 0,
