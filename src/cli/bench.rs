@@ -179,14 +179,22 @@ pub fn run(a: BenchArgs) -> Result<()> {
             }
             if want(BenchPart::Local) {
                 let prepared = prepare_with(&points, Backend::Cgal, 0)?;
-                let (mut repair, mut check) = (Vec::new(), Vec::new());
+                let (mut start, mut repair, mut check) = (Vec::new(), Vec::new(), Vec::new());
                 for _ in 0..runs {
                     let l = prepared.local(LocalOptions::default()).local;
-                    repair.push(l.start_s + l.repair_s);
+                    start.push(l.start_s);
+                    repair.push(l.repair_s);
                     check.push(l.check_s);
                 }
                 for (what, xs) in [
-                    ("local method: alpha0 and repair", &mut repair),
+                    (
+                        "local method: alpha0 (the default rule) and the start set",
+                        &mut start,
+                    ),
+                    (
+                        "local method: repair (survey, queue, cavities, shrink)",
+                        &mut repair,
+                    ),
                     ("local method: full manifold test of the result", &mut check),
                 ] {
                     let m = median(xs);
