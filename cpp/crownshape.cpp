@@ -325,25 +325,28 @@ void require_3d(int dimension, std::size_t vertices) {
 }  // namespace
 
 std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
-                                                 std::uint32_t threads) {
+                                                 std::uint32_t insert_threads,
+                                                 std::uint32_t export_threads) {
   auto out = std::make_unique<TriangulationExport>();
   IndexedPoints points = read_points(xyz);
   std::vector<Index> first_of = first_occurrences(points);
   keep_distinct(points, first_of);
 
-  if (threads <= 1) {
+  if (insert_threads <= 1) {
     auto dt = std::make_unique<Delaunay>();
     insert_all(*dt, points);
     release(points);  // CGAL has its own copy; free ours before the cell arrays grow
-    extract_canonical(std::move(dt), std::move(first_of), 1, *out);
+    // Reading a finished triangulation from several threads is safe, and pays below the size
+    // where the parallel insertion does.
+    extract_canonical(std::move(dt), std::move(first_of), export_threads, *out);
     return out;
   }
   // The lock grid must outlive every use of the triangulation, its destruction included.
   LockGrid locks(bounding_box(points), kLockGridCellsPerAxis);
   auto dt = std::make_unique<ParallelDelaunay>(&locks);
-  run_with_threads(threads, [&] { insert_all(*dt, points); });
+  run_with_threads(insert_threads, [&] { insert_all(*dt, points); });
   release(points);
-  extract_canonical(std::move(dt), std::move(first_of), threads, *out);
+  extract_canonical(std::move(dt), std::move(first_of), export_threads, *out);
   return out;
 }
 

@@ -39,11 +39,13 @@ class TriangulationExport {
 };
 
 // The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values), built by
-// CGAL's sequential triangulation when `threads` <= 1 and by its parallel one (TBB) with `threads`
-// threads otherwise. The export is canonical, the same for any `threads`; see `export` in cgal.rs
-// for the layout.
+// CGAL's sequential triangulation when `insert_threads` <= 1 and by its parallel one (TBB) with
+// `insert_threads` threads otherwise; the export (reading the cells out, sorting them, the radii)
+// runs on `export_threads` threads. The export is canonical, the same for any thread counts; see
+// `export` in cgal.rs for the layout.
 std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
-                                                 std::uint32_t threads);
+                                                 std::uint32_t insert_threads,
+                                                 std::uint32_t export_threads);
 
 // Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell),
 // computing the squared radii from the same `xyz`, and frees `t`'s vectors.

@@ -102,6 +102,17 @@ fn assert_same_for_all_thread_counts(what: &str, points: &[DVec3]) {
             &sequential,
             &parallel,
         );
+        // Below the parallel insertion's threshold the insertion is sequential and only the
+        // export runs on `threads` threads: the same arrays again.
+        let split = CgalTriangulator::with_threads(threads);
+        if split.threads_for(points.len()) == 1 {
+            let t = split.triangulate(points).expect("sequential insertion");
+            assert_identical(
+                &format!("{what}, 1 vs {threads} export threads"),
+                &sequential,
+                &t,
+            );
+        }
     }
 }
 

@@ -3,7 +3,8 @@
 //!
 //! One bridge call builds the whole triangulation and returns it as flat arrays; C++ exceptions
 //! arrive as `Err`. With more than one thread (and a cloud of at least [`PARALLEL_MIN_POINTS`]
-//! points) CGAL's parallel triangulation over TBB builds it; the export is canonical, so the
+//! points) CGAL's parallel triangulation over TBB builds it; the export (reading the cells out,
+//! sorting them, the radii) uses the threads at any size. It is canonical, so the
 //! [`Triangulation`] is the same, bit for bit, for every thread count. Without the `cgal` feature
 //! the bridge is not compiled and every entry point reports
 //! [`TriangulationError::BackendUnavailable`].
@@ -55,9 +56,14 @@ mod ffi {
         fn num_vertices(self: &TriangulationExport) -> usize;
         fn num_cells(self: &TriangulationExport) -> usize;
 
-        /// The Delaunay triangulation of the points `xyz` (x, y, z interleaved), sequential for
-        /// `threads <= 1`, parallel over TBB otherwise.
-        fn triangulate(xyz: &[f64], threads: u32) -> Result<UniquePtr<TriangulationExport>>;
+        /// The Delaunay triangulation of the points `xyz` (x, y, z interleaved), inserted
+        /// sequentially for `insert_threads <= 1`, in parallel over TBB otherwise; read out and
+        /// sorted on `export_threads` threads.
+        fn triangulate(
+            xyz: &[f64],
+            insert_threads: u32,
+            export_threads: u32,
+        ) -> Result<UniquePtr<TriangulationExport>>;
         /// Writes the triangulation into arrays sized from its counts (four ids per cell) and
         /// computes the squared radii from the same `xyz`; see `export` below for the layout.
         fn export_into(
@@ -131,9 +137,10 @@ impl Triangulator for CgalTriangulator {
 
     #[cfg(feature = "cgal")]
     fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
-        let threads = bridge_threads(self.threads_for(points.len()));
+        let insert = bridge_threads(self.threads_for(points.len()));
+        let export_threads = bridge_threads(resolve_threads(self.threads));
         let xyz = interleave(points);
-        let mut raw = ffi::triangulate(&xyz, threads).map_err(backend_error)?;
+        let mut raw = ffi::triangulate(&xyz, insert, export_threads).map_err(backend_error)?;
         export(raw.pin_mut(), &xyz)
     }
 
