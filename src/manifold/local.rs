@@ -194,6 +194,25 @@ fn frontier_from_masks<M: Mask>(star: &[u32], interior: &[bool], masks: &[M], ou
     }
 }
 
+/// The exterior cells of a star that share a facet through the vertex with an interior one,
+/// from its [`star_adjacency`], into `out`.
+fn frontier_from_places(
+    star: &[u32],
+    interior: &[bool],
+    adjacent: &[[u32; 3]],
+    out: &mut Vec<u32>,
+) {
+    for (k, &c) in star.iter().enumerate() {
+        if !interior[c as usize]
+            && adjacent[k]
+                .iter()
+                .any(|&a| a != HULL && interior[star[a as usize] as usize])
+        {
+            out.push(c);
+        }
+    }
+}
+
 /// The pieces of a star by union-find over its places, for stars of any size.
 fn parts_by_union_find(
     star: &[u32],
@@ -374,17 +393,7 @@ impl Kept<'_> {
         match self {
             Adjacency::M64(m) => frontier_from_masks(star, interior, m, out),
             Adjacency::M128(m) => frontier_from_masks(star, interior, m, out),
-            Adjacency::Places(adjacent) => {
-                for (k, &c) in star.iter().enumerate() {
-                    if !interior[c as usize]
-                        && adjacent[k]
-                            .iter()
-                            .any(|&a| a != HULL && interior[star[a as usize] as usize])
-                    {
-                        out.push(c);
-                    }
-                }
-            }
+            Adjacency::Places(adjacent) => frontier_from_places(star, interior, adjacent, out),
         }
     }
 }
@@ -665,19 +674,12 @@ mod tests {
                 // The frontier read off the kept adjacency is the one read off the places.
                 let mut frontier = Vec::new();
                 stars.frontier(&t, &k, &interior, v, &mut frontier);
-                let expected: Vec<u32> = if star.iter().any(|&c| interior[c as usize]) {
-                    (0..star.len())
-                        .filter(|&i| {
-                            !interior[star[i] as usize]
-                                && adjacent[i]
-                                    .iter()
-                                    .any(|&a| a != HULL && interior[star[a as usize] as usize])
-                        })
-                        .map(|i| star[i])
-                        .collect()
+                let mut expected = Vec::new();
+                if star.iter().any(|&c| interior[c as usize]) {
+                    frontier_from_places(star, &interior, &adjacent, &mut expected);
                 } else {
-                    star.to_vec()
-                };
+                    expected.extend_from_slice(star);
+                }
                 assert_eq!(frontier, expected, "vertex {v}");
             }
             // The sets are random enough to exercise the failing side too.
@@ -717,15 +719,8 @@ mod tests {
                 let star = k.star(centre);
                 let mut adjacent = Vec::new();
                 star_adjacency(&t, star, centre, &mut adjacent);
-                let expected: Vec<u32> = (0..star.len())
-                    .filter(|&i| {
-                        !interior[star[i] as usize]
-                            && adjacent[i]
-                                .iter()
-                                .any(|&a| a != HULL && interior[star[a as usize] as usize])
-                    })
-                    .map(|i| star[i])
-                    .collect();
+                let mut expected = Vec::new();
+                frontier_from_places(star, &interior, &adjacent, &mut expected);
                 assert_eq!(frontier, expected, "{n} {density}");
             }
         }
