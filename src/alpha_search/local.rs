@@ -82,13 +82,7 @@ impl Alpha0 {
             Alpha0::Coverage(q) => quantile(
                 (0..t.num_vertices() as u32)
                     .into_par_iter()
-                    .map(|v| {
-                        complex
-                            .star(v)
-                            .iter()
-                            .map(|&c| radii.cell[c as usize])
-                            .fold(f64::INFINITY, f64::min)
-                    })
+                    .map(|v| super::smallest_radius_around(complex, radii, v))
                     .collect(),
                 q,
             ),

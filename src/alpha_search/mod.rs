@@ -414,14 +414,18 @@ pub fn covering_alpha(complex: &Complex, radii: &Radii) -> f64 {
     let nv = complex.star_offsets.len().saturating_sub(1);
     (0..nv as u32)
         .into_par_iter()
-        .map(|v| {
-            complex
-                .star(v)
-                .iter()
-                .map(|&c| radii.cell[c as usize])
-                .fold(f64::INFINITY, f64::min)
-        })
+        .map(|v| smallest_radius_around(complex, radii, v))
         .reduce(|| 0.0, f64::max)
+}
+
+/// The smallest circumradius among the cells around vertex `v`: the alpha from which `v` is on
+/// an interior cell.
+pub(crate) fn smallest_radius_around(complex: &Complex, radii: &Radii, v: u32) -> f64 {
+    complex
+        .star(v)
+        .iter()
+        .map(|&c| radii.cell[c as usize])
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// The smallest spectrum value whose boundary meets `criterion`, by one upward sweep from
@@ -456,12 +460,13 @@ pub fn exact_from(
     start: Start,
     progress: Progress<'_>,
 ) -> Result<Found, NoValidAlpha> {
-    let (mut sweep, order) = match start {
-        Start::Empty => (Sweep::new(t, complex), radii.order()),
+    // At the covering start, the start itself is the first candidate.
+    let (mut sweep, order, mut alpha) = match start {
+        Start::Empty => (Sweep::new(t, complex), radii.order(), None),
         Start::Covering => {
             let alpha = covering_alpha(complex, radii);
             let sweep = Sweep::at(t, complex, radii, alpha);
-            (sweep, radii.order_above(alpha))
+            (sweep, radii.order_above(alpha), Some(alpha))
         }
     };
     let mut steps = Vec::new();
@@ -469,11 +474,6 @@ pub fn exact_from(
     let mut next = 0usize;
     let n = order.len();
     let tick = (n / 200).max(1);
-    // At the covering start, the start itself is the first candidate.
-    let mut alpha = match start {
-        Start::Empty => None,
-        Start::Covering => Some(covering_alpha(complex, radii)),
-    };
     loop {
         if let Some(alpha) = alpha {
             candidates += 1;
