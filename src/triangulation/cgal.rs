@@ -137,10 +137,11 @@ impl Triangulator for CgalTriangulator {
 
     #[cfg(feature = "cgal")]
     fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
-        let insert = bridge_threads(self.threads_for(points.len()));
+        let insert_threads = bridge_threads(self.threads_for(points.len()));
         let export_threads = bridge_threads(resolve_threads(self.threads));
         let xyz = interleave(points);
-        let mut raw = ffi::triangulate(&xyz, insert, export_threads).map_err(backend_error)?;
+        let mut raw =
+            ffi::triangulate(&xyz, insert_threads, export_threads).map_err(backend_error)?;
         export(raw.pin_mut(), &xyz)
     }
 
