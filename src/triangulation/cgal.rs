@@ -16,14 +16,16 @@ use super::{default_threads, Triangulation, TriangulationError, Triangulator};
 const BACKEND: &str = "cgal";
 
 /// Clouds with fewer points triangulate sequentially whatever the thread count: below this CGAL's
-/// parallel insertion (TBB, a lock grid, a concurrent data structure) costs more than it saves.
+/// parallel insertion (TBB, a lock grid, a concurrent data structure) saves nothing.
 ///
-/// Measured on this project's 2-core machine (best of three, `parallel_break_even` in
-/// `tests/cgal_threads.rs`): two threads lost at every size up to 1M points whenever another
-/// process held the second core, and on a quiet machine they won only from about a million points
-/// (the 1.5M-point `treeiso_lpine_plot.laz`: 8.7 s against 10.5 s for the whole triangulation;
-/// CGAL's bare build 1.3x faster at 1M points, slower at 115k and at 5M). Hence one million.
-pub const PARALLEL_MIN_POINTS: usize = 1_000_000;
+/// Measured on this project's idle 2-core machine, 2026-12-15 (the whole bridge call, insertion
+/// and export, median of 5, sequential against parallel insertion with a 2-thread export): even at
+/// 5,000 points (24.5 ms against 24.0 ms), 10,000 points 47-52 ms against 41-52 ms, 20,000 points
+/// 106-127 ms against 80-85 ms, rtls (75,812 points) 420-580 ms against 345-383 ms, and every
+/// shared scan from 14,667 points up no slower in parallel. Under load (another process holding
+/// the second core) the parallel insertion loses at every size below a million points; the
+/// measurement for that, and `--threads 1` for such machines, are in docs/BENCHMARKS.md.
+pub const PARALLEL_MIN_POINTS: usize = 10_000;
 
 #[cfg(feature = "cgal")]
 #[allow(unsafe_code)] // cxx expands to unsafe FFI glue; the functions it declares are safe to call.
