@@ -6,19 +6,20 @@
 
 mod common;
 
+use common::clouds::{cloud, KINDS};
 use common::crown_check::assert_valid_crown;
 use crownshape::alpha_search::{Alpha0, LocalOptions};
 use crownshape::pipeline::prepare;
-use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::Backend;
-use glam::DVec3;
 
 #[cfg(feature = "cgal")]
 mod scans {
     use super::*;
     use common::data::scan;
     use crownshape::points::read_points;
+    use crownshape::synthetic::SplitMix64;
     use crownshape::triangulation::alpha_shape_optimal_solid;
+    use glam::DVec3;
 
     /// The four named scans with their volume bound: leaf-on 1.05, leafless 1.20.
     const TARGETS: [(&str, f64); 4] = [
@@ -85,57 +86,6 @@ mod scans {
     }
 }
 
-/// Seeded synthetic clouds of several kinds.
-fn cloud(kind: usize, seed: u64) -> Vec<DVec3> {
-    let mut rng = SplitMix64(seed);
-    let n = 200 + rng.below(1800) as usize;
-    let mut u = || rng.unit();
-    (0..n)
-        .map(|i| match kind {
-            // uniform in a box
-            0 => DVec3::new(u(), u(), u() * 0.5),
-            // a noisy sphere shell
-            1 => {
-                let (z, phi) = (2.0 * u() - 1.0, std::f64::consts::TAU * u());
-                let r = (1.0 - z * z).sqrt();
-                DVec3::new(r * phi.cos(), r * phi.sin(), z) * (1.0 + 0.05 * u())
-            }
-            // three clusters far apart, of different densities
-            2 => {
-                let c = [
-                    DVec3::ZERO,
-                    DVec3::new(5.0, 0.0, 0.0),
-                    DVec3::new(0.0, 7.0, 3.0),
-                ][i % 3];
-                c + DVec3::new(u(), u(), u()) * (1.0 + (i % 3) as f64)
-            }
-            // a "tree": a noisy stem and branches as line segments, plus a blob of leaves
-            3 => {
-                let t = u();
-                match i % 4 {
-                    0 => DVec3::new(0.02 * u(), 0.02 * u(), 3.0 * t),
-                    1 => DVec3::new(t, 0.3 * t, 2.0 + t) + DVec3::splat(0.03 * u()),
-                    2 => DVec3::new(-0.8 * t, t, 2.5 + 0.5 * t) + DVec3::splat(0.03 * u()),
-                    _ => {
-                        DVec3::new(0.0, 0.0, 3.2)
-                            + DVec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 1.5
-                    }
-                }
-            }
-            // a nearly flat slab with a few points off it, on a coarse grid (many ties)
-            _ => DVec3::new(
-                (u() * 20.0).floor() / 20.0,
-                (u() * 20.0).floor() / 20.0,
-                if i % 17 == 0 {
-                    u()
-                } else {
-                    0.01 * (u() * 4.0).floor()
-                },
-            ),
-        })
-        .collect()
-}
-
 #[test]
 fn local_crown_is_valid_on_seeded_synthetic_clouds() {
     let backend = if cfg!(feature = "cgal") {
@@ -144,7 +94,7 @@ fn local_crown_is_valid_on_seeded_synthetic_clouds() {
         Backend::Rust
     };
     let mut cases = 0;
-    for kind in 0..5 {
+    for kind in 0..KINDS {
         for seed in 0..8u64 {
             let points = cloud(kind, 1000 * kind as u64 + seed);
             let Ok(prepared) = prepare(&points, backend) else {

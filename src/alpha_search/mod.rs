@@ -1,8 +1,9 @@
 //! The search for the smallest alpha whose boundary is a valid crown.
 //!
-//! - [`exact`] sweeps the alpha spectrum upward: cells turn interior in radius order, the boundary
-//!   and its defect counts are updated locally, and the full manifold test runs only where the
-//!   cheap counts are clean. It returns the smallest spectrum value that meets the criterion. The
+//! - [`exact`] sweeps the alpha spectrum upward: cells turn interior in radius order, each turn
+//!   makes what was known about its four vertices stale, a candidate is rejected as soon as one
+//!   vertex is known to fail the star test, and the full manifold test runs only where every
+//!   vertex passes. It returns the smallest spectrum value that meets the criterion. The
 //!   criterion is not monotone in alpha, so no bisection can promise that.
 //! - [`bisect`] is the paper's search: start at `(A + B) / 2`, lower alpha while the boundary is
 //!   valid, raise it while not, stop when the interior set no longer changes.
@@ -16,12 +17,11 @@ pub mod spectrum;
 pub use local::{local, Alpha0, LocalFound, LocalOptions};
 
 use crate::classification::{Interval, Radii};
-use crate::manifold::{self, vertex_fans, FanScratch, ManifoldReport};
+use crate::manifold::local::{LocalStars, VertexParts};
+use crate::manifold::{self, ManifoldReport};
 use rayon::prelude::*;
 
-use crate::boundary::boundary_faces;
-use crate::triangulation::complex::{edge_key, EdgeMap, CELL_EDGES};
-use crate::triangulation::{Complex, Triangulation, NO_CELL};
+use crate::triangulation::{Complex, Triangulation};
 
 /// What a valid crown must satisfy beyond being a closed 2-manifold that covers every point.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
@@ -188,165 +188,131 @@ pub fn bisect(
     }
 }
 
-/// The incremental state of the sweep: the interior set and its cheap defect counts.
+/// What the sweep knows about one vertex's star.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Known {
+    /// Changed since its last test.
+    Unknown,
+    /// Passed its last test: covered, one interior piece and at most one exterior piece.
+    Good,
+    /// Failed it.
+    Bad,
+}
+
+/// Vertex tests at one candidate are run in batches, most recently changed vertex first, from
+/// this size, doubling while none fails: a defect that is still there is usually found in the
+/// first batch, and the rest wait until a candidate needs them.
+const FIRST_BATCH: usize = 16;
+
+/// Batches at least this large are tested in parallel.
+const PARALLEL_BATCH: usize = 512;
+
+/// The incremental state of the sweep: the interior set, and what is known about the boundary
+/// around each vertex. The boundary is a closed 2-manifold covering every point exactly when
+/// every vertex passes the star test of [`LocalStars::parts`] (see [`crate::manifold::local`]);
+/// a vertex's result holds until a cell of its star turns interior. So a candidate with a
+/// vertex known to fail is rejected at once, and only vertices changed since their last test are
+/// tested again.
 struct Sweep<'a> {
     t: &'a Triangulation,
     complex: &'a Complex,
     interior: Vec<bool>,
-    /// Boundary faces on each edge that has any.
-    edge_faces: EdgeMap<u32>,
-    open_edges: usize,
-    nonmanifold_edges: usize,
-    /// Interior cells around each vertex.
-    interior_star: Vec<u32>,
-    multiplicity: Vec<u32>,
-    uncovered_points: usize,
-    /// Whether each vertex was last seen with more than one fan.
-    vertex_bad: Vec<bool>,
-    nonmanifold_vertices: usize,
-    /// Vertices whose star changed since their fans were last counted.
+    stars: LocalStars,
+    known: Vec<Known>,
+    /// The [`Known::Unknown`] vertices, in the order they changed.
     dirty: Vec<u32>,
-    is_dirty: Vec<bool>,
-    scratch: FanScratch,
+    /// Vertices known to fail ([`Known::Bad`]).
+    bad: usize,
+    batch: Vec<u32>,
 }
 
 impl<'a> Sweep<'a> {
+    /// No interior cell: every vertex fails (it is uncovered).
     fn new(t: &'a Triangulation, complex: &'a Complex) -> Sweep<'a> {
         let nv = t.num_vertices();
-        let multiplicity = manifold::multiplicity(t);
         Sweep {
             t,
             complex,
             interior: vec![false; t.num_cells()],
-            edge_faces: EdgeMap::default(),
-            open_edges: 0,
-            nonmanifold_edges: 0,
-            interior_star: vec![0; nv],
-            uncovered_points: t.vertex_of_point.len(),
-            multiplicity,
-            vertex_bad: vec![false; nv],
-            nonmanifold_vertices: 0,
+            stars: LocalStars::new(t),
+            known: vec![Known::Bad; nv],
             dirty: Vec::new(),
-            is_dirty: vec![false; nv],
-            scratch: FanScratch::default(),
+            bad: nv,
+            batch: Vec::new(),
         }
     }
 
-    /// Make cell `c` interior: each of its four facets toggles between boundary and not.
-    fn add(&mut self, c: usize) {
-        let t = self.t;
-        self.interior[c] = true;
-        let cell = t.cells[c];
-        // +1 where the facet opposite local vertex i becomes a boundary face, -1 where it stops.
-        let mut toggle = [0i32; 4];
-        for (i, s) in toggle.iter_mut().enumerate() {
-            let n = t.neighbors[c][i];
-            *s = if n != NO_CELL && self.interior[n as usize] {
-                -1
-            } else {
-                1
-            };
-        }
-        for [j, k] in CELL_EDGES {
-            // The edge (j, k) lies on the two facets opposite the other two local vertices.
-            let delta: i32 = (0..4)
-                .filter(|&i| i != j && i != k)
-                .map(|i| toggle[i])
-                .sum();
-            if delta == 0 {
-                continue;
-            }
-            let key = edge_key(cell[j], cell[k]);
-            let before = self.edge_faces.get(&key).copied().unwrap_or(0);
-            let after = (before as i32 + delta) as u32;
-            if after == 0 {
-                self.edge_faces.remove(&key);
-            } else {
-                self.edge_faces.insert(key, after);
-            }
-            self.open_edges = self.open_edges + (after % 2) as usize - (before % 2) as usize;
-            self.nonmanifold_edges =
-                self.nonmanifold_edges + usize::from(after > 2) - usize::from(before > 2);
-        }
-        for &v in &cell {
-            let vi = v as usize;
-            if self.interior_star[vi] == 0 {
-                self.uncovered_points -= self.multiplicity[vi] as usize;
-            }
-            self.interior_star[vi] += 1;
-            if !self.is_dirty[vi] {
-                self.is_dirty[vi] = true;
-                self.dirty.push(v);
-            }
-        }
-    }
-
-    /// The state at `alpha`, built in bulk: the classification, coverage and fans in parallel,
-    /// the edge counts from the boundary faces alone.
+    /// The cells with radius up to `alpha` interior, every vertex still to be tested.
     fn at(t: &'a Triangulation, complex: &'a Complex, radii: &Radii, alpha: f64) -> Sweep<'a> {
-        let mut s = Sweep::new(t, complex);
-        s.interior = radii.classify(alpha);
-        let interior = &s.interior;
-        s.interior_star = (0..t.num_vertices() as u32)
-            .into_par_iter()
-            .map(|v| {
-                complex
-                    .star(v)
-                    .iter()
-                    .filter(|&&c| interior[c as usize])
-                    .count() as u32
-            })
-            .collect();
-        s.uncovered_points = s
-            .interior_star
-            .iter()
-            .zip(&s.multiplicity)
-            .filter(|(&n, _)| n == 0)
-            .map(|(_, &m)| m as usize)
-            .sum();
-        let faces = boundary_faces(t, interior);
-        let mut on_boundary = Vec::with_capacity(3 * faces.len());
-        s.edge_faces.reserve(2 * faces.len());
-        for tri in &faces {
-            for k in 0..3 {
-                *s.edge_faces
-                    .entry(edge_key(tri[k], tri[(k + 1) % 3]))
-                    .or_default() += 1;
-                on_boundary.push(tri[k]);
-            }
+        let nv = t.num_vertices();
+        Sweep {
+            t,
+            complex,
+            interior: radii.classify(alpha),
+            stars: LocalStars::new(t),
+            known: vec![Known::Unknown; nv],
+            // Popped from the end: tested in id order.
+            dirty: (0..nv as u32).rev().collect(),
+            bad: 0,
+            batch: Vec::new(),
         }
-        s.open_edges = s.edge_faces.values().filter(|&&n| n % 2 == 1).count();
-        s.nonmanifold_edges = s.edge_faces.values().filter(|&&n| n > 2).count();
-        on_boundary.par_sort_unstable();
-        on_boundary.dedup();
-        let bad: Vec<u32> = on_boundary
-            .par_iter()
-            .map_init(FanScratch::default, |scratch, &v| {
-                (v, vertex_fans(t, complex, interior, v, scratch) > 1)
-            })
-            .filter(|&(_, bad)| bad)
-            .map(|(v, _)| v)
-            .collect();
-        for &v in &bad {
-            s.vertex_bad[v as usize] = true;
-        }
-        s.nonmanifold_vertices = bad.len();
-        s
     }
 
-    /// The full test at the current state when the cheap counts are clean; `Some` when it meets
-    /// the criterion.
+    /// Make cell `c` interior: what was known about its vertices no longer holds.
+    fn add(&mut self, c: usize) {
+        self.interior[c] = true;
+        for v in self.t.cells[c] {
+            let known = &mut self.known[v as usize];
+            match *known {
+                Known::Unknown => continue,
+                Known::Bad => self.bad -= 1,
+                Known::Good => {}
+            }
+            *known = Known::Unknown;
+            self.dirty.push(v);
+        }
+    }
+
+    /// Test changed vertices until one fails or none is left; whether every vertex passes.
+    fn settle(&mut self) -> bool {
+        let (t, complex) = (self.t, self.complex);
+        let mut size = FIRST_BATCH;
+        while self.bad == 0 {
+            if self.dirty.is_empty() {
+                return true;
+            }
+            let from = self.dirty.len().saturating_sub(size);
+            self.batch.clear();
+            self.batch.extend(self.dirty.drain(from..).rev());
+            let interior = &self.interior;
+            let passed = |p: VertexParts| p.is_manifold();
+            if self.batch.len() >= PARALLEL_BATCH {
+                let parts = self.stars.parts_of(t, complex, interior, &self.batch);
+                for (&v, p) in self.batch.iter().zip(parts) {
+                    self.known[v as usize] = if passed(p) { Known::Good } else { Known::Bad };
+                    self.bad += usize::from(!passed(p));
+                }
+            } else {
+                for &v in &self.batch {
+                    let p = self.stars.parts(t, complex, interior, v);
+                    self.known[v as usize] = if passed(p) { Known::Good } else { Known::Bad };
+                    self.bad += usize::from(!passed(p));
+                }
+            }
+            size *= 2;
+        }
+        false
+    }
+
+    /// The full test at the current state when every vertex passes its star test; `Some` when
+    /// it meets the criterion.
     fn evaluate(
         &mut self,
         alpha: f64,
         criterion: Criterion,
         steps: &mut Vec<Step>,
     ) -> Option<Found> {
-        if self.open_edges != 0 || self.nonmanifold_edges != 0 || self.uncovered_points != 0 {
-            return None;
-        }
-        self.settle_vertices();
-        if self.nonmanifold_vertices != 0 {
+        if !self.settle() {
             return None;
         }
         let report = manifold::check(self.t, self.complex, &self.interior);
@@ -360,40 +326,6 @@ impl<'a> Sweep<'a> {
             steps: steps.clone(),
             candidates: 0,
         })
-    }
-
-    /// Recount the fans of every vertex touched since the last call.
-    fn settle_vertices(&mut self) {
-        let (t, complex, interior) = (self.t, self.complex, &self.interior);
-        // Few dirty vertices: count here; many (after a long run of unclean candidates): in
-        // parallel.
-        let fans: Vec<(u32, bool)> = if self.dirty.len() < 256 {
-            let scratch = &mut self.scratch;
-            self.dirty
-                .iter()
-                .map(|&v| (v, vertex_fans(t, complex, interior, v, scratch) > 1))
-                .collect()
-        } else {
-            self.dirty
-                .par_iter()
-                .map_init(FanScratch::default, |scratch, &v| {
-                    (v, vertex_fans(t, complex, interior, v, scratch) > 1)
-                })
-                .collect()
-        };
-        self.dirty.clear();
-        for (v, bad) in fans {
-            let vi = v as usize;
-            self.is_dirty[vi] = false;
-            if bad != self.vertex_bad[vi] {
-                self.vertex_bad[vi] = bad;
-                if bad {
-                    self.nonmanifold_vertices += 1;
-                } else {
-                    self.nonmanifold_vertices -= 1;
-                }
-            }
-        }
     }
 }
 
@@ -577,9 +509,12 @@ mod tests {
             &mut |_| {},
         )
         .unwrap_err();
-        assert_eq!(
-            e.evaluations, 0,
-            "no candidate even passed the cheap counts"
+        // Vertex 0's star is two cells that share no facet, which no real triangulation has, so
+        // the star test's shortcut for an all-interior star passes it; the full check does not.
+        assert!(e.evaluations <= 1, "{e:?}");
+        assert!(
+            e.steps.iter().all(|s| !s.valid && s.nonmanifold_vertices == 1),
+            "{e:?}"
         );
         let b = bisect(&t, &k, &radii, interval(), Criterion::default()).unwrap_err();
         assert!(b.evaluations > 0 && b.steps.iter().all(|s| !s.valid));

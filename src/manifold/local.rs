@@ -499,25 +499,54 @@ impl LocalStars {
         complex: &Complex,
         interior: &[bool],
     ) -> Vec<VertexParts> {
+        self.parts_in_parallel(
+            t,
+            complex,
+            interior,
+            (0..t.num_vertices() as u32).into_par_iter(),
+        )
+    }
+
+    /// [`LocalStars::parts`] of each of `vertices`, in parallel, keeping the adjacency of every
+    /// star that has both kinds of cells.
+    pub fn parts_of(
+        &mut self,
+        t: &Triangulation,
+        complex: &Complex,
+        interior: &[bool],
+        vertices: &[u32],
+    ) -> Vec<VertexParts> {
+        self.parts_in_parallel(t, complex, interior, vertices.par_iter().copied())
+    }
+
+    fn parts_in_parallel(
+        &mut self,
+        t: &Triangulation,
+        complex: &Complex,
+        interior: &[bool],
+        vertices: impl IndexedParallelIterator<Item = u32>,
+    ) -> Vec<VertexParts> {
         let this = &*self;
-        let found: Vec<(VertexParts, Option<Found>)> = (0..t.num_vertices() as u32)
-            .into_par_iter()
+        let found: Vec<(u32, VertexParts, Option<Found>)> = vertices
             .map_init(Vec::new, |parent, v| {
                 let star = complex.star(v);
                 if let Some(kept) = this.kept(star, v) {
-                    return (kept.parts(star, interior, parent), None);
+                    return (v, kept.parts(star, interior, parent), None);
                 }
                 if let Some(p) = uniform_parts(star, interior, || this.on_hull[v as usize]) {
-                    return (p, None);
+                    return (v, p, None);
                 }
                 let found = Found::work_out(t, star, v);
-                (found.kept().parts(star, interior, parent), Some(found))
+                (v, found.kept().parts(star, interior, parent), Some(found))
             })
             .collect();
         let mut parts = Vec::with_capacity(found.len());
-        for (v, (p, adjacency)) in found.into_iter().enumerate() {
+        for (v, p, adjacency) in found {
             if let Some(a) = adjacency {
-                self.keep(v as u32, &a);
+                // A vertex listed twice is worked out twice; keep it once.
+                if self.start[v as usize] == u32::MAX {
+                    self.keep(v, &a);
+                }
             }
             parts.push(p);
         }

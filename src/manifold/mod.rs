@@ -1,9 +1,8 @@
 //! The manifold test: a typed report of everything that keeps the boundary from being a closed,
 //! outward-oriented 2-manifold that encloses every input point.
 //!
-//! [`check`] inspects a classification from scratch. The alpha sweep keeps the cheap counts
-//! (edges, coverage) incrementally and uses [`vertex_fans`] locally, then confirms each candidate
-//! with [`check`].
+//! [`check`] inspects a classification from scratch. The alpha sweep and the local method test
+//! one vertex at a time ([`local`]) as cells change, and confirm their answer with [`check`].
 
 pub mod local;
 

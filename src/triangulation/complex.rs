@@ -1,8 +1,7 @@
 //! The combinatorial index over a triangulation that the later stages share: the star (incident
 //! cells) of every vertex, in CSR form, built in O(cells). Facets need no ids: a boundary face is
 //! found from its interior cell, and each facet is enumerated once from its lower-id cell. Edges
-//! need no ids either: the few that carry boundary faces are counted in an [`EdgeMap`] keyed by
-//! [`edge_key`].
+//! need no ids either: the full manifold test groups the boundary's edges by [`edge_key`].
 
 use super::Triangulation;
 
@@ -82,30 +81,6 @@ pub fn edge_ends(key: u64) -> [u32; 2] {
     [(key >> 32) as u32, key as u32]
 }
 
-/// A hasher for [`edge_key`]s: one multiply-xorshift, enough to spread vertex ids.
-#[derive(Debug, Default, Clone, Copy)]
-pub struct EdgeKeyHasher(u64);
-
-impl std::hash::Hasher for EdgeKeyHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(self.0 ^ u64::from(b));
-        }
-    }
-    #[inline]
-    fn write_u64(&mut self, x: u64) {
-        let z = (x ^ (x >> 31)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        self.0 = z ^ (z >> 29);
-    }
-}
-
-/// A map keyed by [`edge_key`].
-pub type EdgeMap<V> =
-    std::collections::HashMap<u64, V, std::hash::BuildHasherDefault<EdgeKeyHasher>>;
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,14 +96,12 @@ mod tests {
         assert_eq!(edge_key(3, 1), edge_key(1, 3));
         assert_ne!(edge_key(1, 3), edge_key(1, 4));
         assert_eq!(edge_ends(edge_key(7, 2)), [2, 7]);
-        let mut m: EdgeMap<u32> = EdgeMap::default();
-        for a in 0..100u32 {
-            for b in a + 1..100 {
-                *m.entry(edge_key(b, a)).or_default() += 1;
-            }
-        }
-        assert_eq!(m.len(), 4950);
-        assert!(m.values().all(|&n| n == 1));
+        let mut keys: Vec<u64> = (0..100u32)
+            .flat_map(|a| (a + 1..100).map(move |b| edge_key(b, a)))
+            .collect();
+        keys.sort_unstable();
+        keys.dedup();
+        assert_eq!(keys.len(), 4950);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod clouds;
 pub mod crown_check;
 pub mod data;
 pub mod mesh_check;
