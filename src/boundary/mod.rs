@@ -25,17 +25,29 @@ pub fn boundary_faces(t: &Triangulation, interior: &[bool]) -> Vec<[u32; 3]> {
         .collect()
 }
 
-/// Volume of the solid: the sum of the interior cells' volumes.
+/// Cells per chunk of [`volume`]'s sum: fixed, so the sum does not depend on the thread count.
+const VOLUME_CHUNK: usize = 1 << 14;
+
+/// Volume of the solid: the sum of the interior cells' volumes, summed in parallel over chunks of
+/// [`VOLUME_CHUNK`] cells, then the chunks' sums in order (the same bits on any thread count).
 pub fn volume(t: &Triangulation, points: &[DVec3], interior: &[bool]) -> f64 {
-    t.cells
-        .iter()
-        .zip(interior)
-        .filter(|(_, &inside)| inside)
-        .map(|(cell, _)| {
-            let p = cell.map(|v| t.position(points, v));
-            (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]).abs() / 6.0
+    let sums: Vec<f64> = t
+        .cells
+        .par_chunks(VOLUME_CHUNK)
+        .zip(interior.par_chunks(VOLUME_CHUNK))
+        .map(|(cells, inside)| {
+            cells
+                .iter()
+                .zip(inside)
+                .filter(|(_, &inside)| inside)
+                .map(|(cell, _)| {
+                    let p = cell.map(|v| t.position(points, v));
+                    (p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0]).abs() / 6.0
+                })
+                .sum::<f64>()
         })
-        .sum()
+        .collect();
+    sums.iter().sum()
 }
 
 /// Total area of the faces.
