@@ -31,6 +31,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -125,24 +126,47 @@ IndexedPoints read_points(rust::Slice<const double> xyz) {
   return points;
 }
 
+// Runs `f` in a TBB arena of `threads` threads. The global_control lets TBB start that many workers
+// even beyond the core count (its default); concurrent calls share the smallest active cap.
+template <class F>
+void run_with_threads(std::uint32_t threads, F&& f) {
+  const tbb::global_control cap(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::task_arena arena(static_cast<int>(threads));
+  arena.execute(std::forward<F>(f));
+}
+
 // The duplicates: first_of[i] is the smallest input index whose point equals point i (i itself for
 // a first occurrence). Exact comparison of doubles, as CGAL's predicates compare them. Found by one
-// lexicographic sort, so duplicates cost no geometric search however far apart they are in the file.
-std::vector<Index> first_occurrences(const IndexedPoints& points) {
+// lexicographic sort (of the coordinates themselves, not of indices into them, and in parallel with
+// `threads` > 1), so duplicates cost no geometric search however far apart they are in the file.
+// Ties are broken by index, so the order is total and the result the same for any thread count.
+std::vector<Index> first_occurrences(const IndexedPoints& points, std::uint32_t threads = 1) {
   const std::size_t n = points.size();
-  std::vector<Index> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<Index>(i);
-  const auto key = [&](Index i) {
-    const Point& p = points[i].first;
-    return std::make_tuple(p.x(), p.y(), p.z());
+  struct Keyed {
+    double x, y, z;
+    Index i;
   };
-  // Ties by index, so the first of a run of equal points is its first occurrence.
-  std::sort(order.begin(), order.end(),
-            [&](Index a, Index b) { return std::make_pair(key(a), a) < std::make_pair(key(b), b); });
+  std::vector<Keyed> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point& p = points[i].first;
+    keyed[i] = Keyed{p.x(), p.y(), p.z(), static_cast<Index>(i)};
+  }
+  const auto less = [](const Keyed& a, const Keyed& b) {
+    return std::tie(a.x, a.y, a.z, a.i) < std::tie(b.x, b.y, b.z, b.i);
+  };
+  if (threads > 1) {
+    run_with_threads(threads, [&] { tbb::parallel_sort(keyed.begin(), keyed.end(), less); });
+  } else {
+    std::sort(keyed.begin(), keyed.end(), less);
+  }
+  const auto same = [](const Keyed& a, const Keyed& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  };
   std::vector<Index> first_of(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const Index i = order[k];
-    first_of[i] = (k > 0 && key(order[k - 1]) == key(i)) ? first_of[order[k - 1]] : i;
+    // The first of a run of equal points is its first occurrence.
+    first_of[keyed[k].i] =
+        (k > 0 && same(keyed[k - 1], keyed[k])) ? first_of[keyed[k - 1].i] : keyed[k].i;
   }
   return first_of;
 }
@@ -180,15 +204,6 @@ CGAL::Bbox_3 bounding_box(const Range& points) {
   CGAL::Bbox_3 box;
   for (const auto& p : points) box += p.first.bbox();
   return box;
-}
-
-// Runs `f` in a TBB arena of `threads` threads. The global_control lets TBB start that many workers
-// even beyond the core count (its default); concurrent calls share the smallest active cap.
-template <class F>
-void run_with_threads(std::uint32_t threads, F&& f) {
-  const tbb::global_control cap(tbb::global_control::max_allowed_parallelism, threads);
-  tbb::task_arena arena(static_cast<int>(threads));
-  arena.execute(std::forward<F>(f));
 }
 
 // An even permutation of a cell's vertices (and, with them, its neighbours) that puts the smallest
@@ -272,21 +287,25 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
     std::array<Index, 4> v, nb;
     for (int i = 0; i < 4; ++i) {
       v[i] = c->vertex(i)->info();
-      const auto other = c->neighbor(i);
-      nb[i] = dt->is_infinite(other) ? kNone : other->info();
+      nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
     }
     canonical_order(v, nb);
     out.cells[c->info()] = v;
     out.neighbors[c->info()] = nb;
   };
+  // Finite cells numbered in CGAL's order, infinite ones marked kNone, in one pass.
   if (threads <= 1) {
     Index id = 0;
-    for (auto c : dt->finite_cell_handles()) c->info() = id++;
+    for (auto c : dt->all_cell_handles()) c->info() = dt->is_infinite(c) ? kNone : id++;
     for (auto c : dt->finite_cell_handles()) take(c);
   } else {
     std::vector<typename Dt::Cell_handle> handles;
     handles.reserve(nc);
-    for (auto c : dt->finite_cell_handles()) {
+    for (auto c : dt->all_cell_handles()) {
+      if (dt->is_infinite(c)) {
+        c->info() = kNone;
+        continue;
+      }
       c->info() = static_cast<Index>(handles.size());
       handles.push_back(c);
     }
@@ -329,7 +348,8 @@ std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
                                                  std::uint32_t export_threads) {
   auto out = std::make_unique<TriangulationExport>();
   IndexedPoints points = read_points(xyz);
-  std::vector<Index> first_of = first_occurrences(points);
+  std::vector<Index> first_of =
+      first_occurrences(points, std::max(insert_threads, export_threads));
   keep_distinct(points, first_of);
 
   if (insert_threads <= 1) {
