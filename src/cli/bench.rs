@@ -28,6 +28,17 @@ pub fn median(xs: &mut [f64]) -> f64 {
     }
 }
 
+/// One measurement of the side-by-side table.
+#[derive(Debug, Clone, Copy)]
+enum Item {
+    /// CGAL's bare triangulation on this many threads.
+    Delaunay(usize),
+    /// CGAL's alpha shape and `find_optimal_alpha(1)`.
+    AlphaShape,
+    /// crownshape end to end with this backend and thread count.
+    Crownshape(Backend, usize),
+}
+
 /// One end-to-end run: read, triangulate, exact search, write; seconds.
 fn end_to_end(input: &Path, output: &Path, backend: Backend, threads: usize) -> Result<f64> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -118,16 +129,44 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 )?;
                 Ok(())
             };
+            // Every measurement once per round, round after round, so that a machine whose speed
+            // drifts (a VM's does, by up to 40% here) slows all of them alike and the ratios hold.
+            let mut items = Vec::new();
             if want(BenchPart::Delaunay) {
-                for &t in &threads {
-                    let mut xs = (0..runs)
-                        .map(|_| bench_cgal_delaunay(&points, t))
-                        .collect::<Result<Vec<f64>, _>>()?;
-                    let m = median(&mut xs);
-                    if t == 1 {
-                        delaunay_1 = m;
+                items.extend(threads.iter().map(|&t| Item::Delaunay(t)));
+            }
+            if want(BenchPart::AlphaShape) {
+                items.push(Item::AlphaShape);
+            }
+            if want(BenchPart::Crownshape) {
+                for backend in [Backend::Cgal, Backend::Rust] {
+                    if a.backends.is_empty() || a.backends.contains(&backend.as_str().to_string())
+                    {
+                        items.extend(threads.iter().map(|&t| Item::Crownshape(backend, t)));
                     }
-                    row(
+                }
+            }
+            let mut seconds = vec![Vec::with_capacity(runs); items.len()];
+            for _ in 0..runs {
+                for (item, xs) in items.iter().zip(&mut seconds) {
+                    xs.push(match *item {
+                        Item::Delaunay(t) => bench_cgal_delaunay(&points, t)?,
+                        Item::AlphaShape => bench_cgal_alpha_shape(&points)?.seconds,
+                        Item::Crownshape(backend, t) => end_to_end(file, &mesh_path, backend, t)?,
+                    });
+                }
+            }
+            let medians: Vec<f64> = seconds.iter_mut().map(|xs| median(xs)).collect();
+            for (item, &m) in items.iter().zip(&medians) {
+                match *item {
+                    Item::Delaunay(1) => delaunay_1 = m,
+                    Item::AlphaShape => alpha_shape = m,
+                    _ => {}
+                }
+            }
+            for (item, &m) in items.iter().zip(&medians) {
+                match *item {
+                    Item::Delaunay(t) => row(
                         &mut out,
                         "CGAL Delaunay_triangulation_3",
                         "cgal",
@@ -135,46 +174,25 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         m,
                         delaunay_1,
                         f64::NAN,
-                    )?;
-                }
-            }
-            if want(BenchPart::AlphaShape) {
-                let mut xs = Vec::with_capacity(runs);
-                for _ in 0..runs {
-                    xs.push(bench_cgal_alpha_shape(&points)?.seconds);
-                }
-                alpha_shape = median(&mut xs);
-                row(
-                    &mut out,
-                    "CGAL Alpha_shape_3 + find_optimal_alpha(1)",
-                    "cgal",
-                    1,
-                    alpha_shape,
-                    delaunay_1,
-                    f64::NAN,
-                )?;
-            }
-            if want(BenchPart::Crownshape) {
-                for backend in [Backend::Cgal, Backend::Rust] {
-                    if !a.backends.is_empty() && !a.backends.contains(&backend.as_str().to_string())
-                    {
-                        continue;
-                    }
-                    for &t in &threads {
-                        let mut xs = (0..runs)
-                            .map(|_| end_to_end(file, &mesh_path, backend, t))
-                            .collect::<Result<Vec<f64>>>()?;
-                        let m = median(&mut xs);
-                        row(
-                            &mut out,
-                            "crownshape end to end (read, triangulate, exact search, write)",
-                            backend.as_str(),
-                            t,
-                            m,
-                            delaunay_1,
-                            alpha_shape,
-                        )?;
-                    }
+                    )?,
+                    Item::AlphaShape => row(
+                        &mut out,
+                        "CGAL Alpha_shape_3 + find_optimal_alpha(1)",
+                        "cgal",
+                        1,
+                        m,
+                        delaunay_1,
+                        f64::NAN,
+                    )?,
+                    Item::Crownshape(backend, t) => row(
+                        &mut out,
+                        "crownshape end to end (read, triangulate, exact search, write)",
+                        backend.as_str(),
+                        t,
+                        m,
+                        delaunay_1,
+                        alpha_shape,
+                    )?,
                 }
             }
             if want(BenchPart::Local) {
