@@ -68,9 +68,12 @@ pub fn prepare_with(
         .triangulate(&recentred.points)?;
     let triangulate_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
-    let complex = Complex::new(&triangulation);
     let radii = Radii::new(&triangulation);
-    let interval = Interval::new(&triangulation, &recentred.points, &radii);
+    // The stars are built on one thread; the interval's parallel pass fills the others meanwhile.
+    let (complex, interval) = rayon::join(
+        || Complex::new(&triangulation),
+        || Interval::new(&triangulation, &recentred.points, &radii),
+    );
     let classify_s = start.elapsed().as_secs_f64();
     Ok(Prepared {
         recentred,
@@ -92,7 +95,7 @@ pub struct Crown {
     pub vertex_points: Vec<u32>,
     /// Outward faces over `vertex_points`.
     pub faces: Vec<[u32; 3]>,
-    /// Volume of the interior cells.
+    /// Volume of the interior cells (enclosed by the boundary faces).
     pub volume: f64,
     /// Area of the boundary.
     pub area: f64,
@@ -165,6 +168,7 @@ impl Prepared {
         let found = Found {
             alpha: l.alpha0,
             interior: l.interior,
+            faces: l.faces,
             report: l.report,
             valid,
             steps: Vec::new(),
@@ -189,10 +193,9 @@ impl Prepared {
     pub fn extract(&self, found: Found) -> Crown {
         let t = &self.triangulation;
         let points = &self.recentred.points;
-        let faces = boundary::boundary_faces(t, &found.interior);
-        let volume = boundary::volume(t, points, &found.interior);
-        let area = boundary::area(t, points, &faces);
-        let (vertex_points, faces) = boundary::compact(t, &faces);
+        let volume = boundary::enclosed_volume(t, points, &found.faces);
+        let area = boundary::area(t, points, &found.faces);
+        let (vertex_points, faces) = boundary::compact(t, &found.faces);
         Crown {
             found,
             vertex_points,

@@ -198,6 +198,8 @@ pub struct LocalFound {
     pub vertex_alpha: Vec<f64>,
     /// The full manifold test of the result.
     pub report: ManifoldReport,
+    /// The boundary faces of the result, as [`crate::boundary::boundary_faces`] gives them.
+    pub faces: Vec<[u32; 3]>,
 }
 
 impl LocalFound {
@@ -558,7 +560,7 @@ pub fn local(
     let mut carved = 0;
     // Repair, fill, shrink, check. Filling cavities and the shrink keep a manifold a manifold,
     // so a second round runs only if the full check disagrees (it has not on any input tried).
-    let mut report;
+    let (mut report, mut faces);
     let mut rounds = 0;
     loop {
         rounds += 1;
@@ -578,7 +580,7 @@ pub fn local(
         }
         repair_s += clock.elapsed().as_secs_f64();
         let clock = std::time::Instant::now();
-        report = manifold::check(t, complex, &repair.interior);
+        (report, faces) = manifold::check_with_faces(t, complex, &repair.interior);
         check_s += clock.elapsed().as_secs_f64();
         if report.is_valid_crown() || rounds == MAX_ROUNDS {
             break;
@@ -612,6 +614,7 @@ pub fn local(
         rounds,
         vertex_alpha,
         report,
+        faces,
         start_s,
         repair_s,
         check_s,

@@ -17,7 +17,7 @@ pub mod spectrum;
 pub use local::{local, Alpha0, LocalFound, LocalOptions};
 
 use crate::classification::{Interval, Radii};
-use crate::manifold::local::{LocalStars, VertexParts};
+use crate::manifold::local::boundary_disk_at;
 use crate::manifold::{self, ManifoldReport};
 use rayon::prelude::*;
 
@@ -79,6 +79,8 @@ pub struct Found {
     pub alpha: f64,
     /// Interior flags of the cells at `alpha`.
     pub interior: Vec<bool>,
+    /// The boundary faces at `alpha`, as [`crate::boundary::boundary_faces`] gives them.
+    pub faces: Vec<[u32; 3]>,
     /// The manifold test at `alpha`.
     pub report: ManifoldReport,
     /// Whether `report` meets the criterion (always true for the searches, maybe not for
@@ -112,12 +114,13 @@ pub fn fixed(
     criterion: Criterion,
 ) -> Found {
     let interior = radii.classify(alpha);
-    let report = manifold::check(t, complex, &interior);
+    let (report, faces) = manifold::check_with_faces(t, complex, &interior);
     let valid = criterion.accepts(&report);
     Found {
         alpha,
         steps: vec![Step::new(alpha, valid, &report)],
         interior,
+        faces,
         report,
         valid,
         candidates: 1,
@@ -135,18 +138,27 @@ pub fn bisect(
     let spectrum = radii.spectrum();
     let rank = |x: f64| spectrum.partition_point(|&s| s <= x);
     let (mut lo, mut hi) = (interval.a, interval.b);
-    let mut best: Option<(f64, Vec<bool>, ManifoldReport)> = None;
+    let mut best: Option<Found> = None;
+    let found = |alpha, interior, faces, report| Found {
+        alpha,
+        interior,
+        faces,
+        report,
+        valid: true,
+        steps: Vec::new(),
+        candidates: 0,
+    };
     let mut steps = Vec::new();
     let mut alpha = 0.5 * (lo + hi);
     // Each step halves [lo, hi]; 2100 halvings exhaust any pair of finite doubles.
     for _ in 0..2100 {
         let interior = radii.classify(alpha);
-        let report = manifold::check(t, complex, &interior);
+        let (report, faces) = manifold::check_with_faces(t, complex, &interior);
         let valid = criterion.accepts(&report);
         steps.push(Step::new(alpha, valid, &report));
         if valid {
             hi = alpha;
-            best = Some((alpha, interior, report));
+            best = Some(found(alpha, interior, faces, report));
         } else {
             lo = alpha;
         }
@@ -162,22 +174,19 @@ pub fn bisect(
     if best.is_none() {
         // hi is still B, never evaluated: all cells interior, the convex hull.
         let interior = radii.classify(interval.b);
-        let report = manifold::check(t, complex, &interior);
+        let (report, faces) = manifold::check_with_faces(t, complex, &interior);
         let valid = criterion.accepts(&report);
         steps.push(Step::new(interval.b, valid, &report));
         if valid {
-            best = Some((interval.b, interior, report));
+            best = Some(found(interval.b, interior, faces, report));
         }
     }
     let candidates = steps.len();
     match best {
-        Some((alpha, interior, report)) => Ok(Found {
-            alpha,
-            interior,
-            report,
-            valid: true,
+        Some(best) => Ok(Found {
             steps,
             candidates,
+            ..best
         }),
         None => Err(NoValidAlpha {
             interval,
@@ -209,7 +218,7 @@ const PARALLEL_BATCH: usize = 512;
 
 /// The incremental state of the sweep: the interior set, and what is known about the boundary
 /// around each vertex. The boundary is a closed 2-manifold covering every point exactly when
-/// every vertex passes the star test of [`LocalStars::parts`] (see [`crate::manifold::local`]);
+/// every vertex passes the test of [`boundary_disk_at`] (see [`crate::manifold::local`]);
 /// a vertex's result holds until a cell of its star turns interior. So a candidate with a
 /// vertex known to fail is rejected at once, and only vertices changed since their last test are
 /// tested again.
@@ -217,13 +226,13 @@ struct Sweep<'a> {
     t: &'a Triangulation,
     complex: &'a Complex,
     interior: Vec<bool>,
-    stars: LocalStars,
     known: Vec<Known>,
     /// The [`Known::Unknown`] vertices, in the order they changed.
     dirty: Vec<u32>,
     /// Vertices known to fail ([`Known::Bad`]).
     bad: usize,
     batch: Vec<u32>,
+    links: Vec<[u32; 2]>,
 }
 
 impl<'a> Sweep<'a> {
@@ -234,11 +243,11 @@ impl<'a> Sweep<'a> {
             t,
             complex,
             interior: vec![false; t.num_cells()],
-            stars: LocalStars::new(t),
             known: vec![Known::Bad; nv],
             dirty: Vec::new(),
             bad: nv,
             batch: Vec::new(),
+            links: Vec::new(),
         }
     }
 
@@ -249,12 +258,12 @@ impl<'a> Sweep<'a> {
             t,
             complex,
             interior: radii.classify(alpha),
-            stars: LocalStars::new(t),
             known: vec![Known::Unknown; nv],
             // Popped from the end: tested in id order.
             dirty: (0..nv as u32).rev().collect(),
             bad: 0,
             batch: Vec::new(),
+            links: Vec::new(),
         }
     }
 
@@ -285,19 +294,23 @@ impl<'a> Sweep<'a> {
             self.batch.clear();
             self.batch.extend(self.dirty.drain(from..).rev());
             let interior = &self.interior;
-            let passed = |p: VertexParts| p.is_manifold();
-            if self.batch.len() >= PARALLEL_BATCH {
-                let parts = self.stars.parts_of(t, complex, interior, &self.batch);
-                for (&v, p) in self.batch.iter().zip(parts) {
-                    self.known[v as usize] = if passed(p) { Known::Good } else { Known::Bad };
-                    self.bad += usize::from(!passed(p));
-                }
+            let passed: Vec<bool> = if self.batch.len() >= PARALLEL_BATCH {
+                self.batch
+                    .par_iter()
+                    .map_init(Vec::new, |links, &v| {
+                        boundary_disk_at(t, complex, interior, v, links)
+                    })
+                    .collect()
             } else {
-                for &v in &self.batch {
-                    let p = self.stars.parts(t, complex, interior, v);
-                    self.known[v as usize] = if passed(p) { Known::Good } else { Known::Bad };
-                    self.bad += usize::from(!passed(p));
-                }
+                let links = &mut self.links;
+                self.batch
+                    .iter()
+                    .map(|&v| boundary_disk_at(t, complex, interior, v, links))
+                    .collect()
+            };
+            for (&v, pass) in self.batch.iter().zip(passed) {
+                self.known[v as usize] = if pass { Known::Good } else { Known::Bad };
+                self.bad += usize::from(!pass);
             }
             size *= 2;
         }
@@ -315,12 +328,13 @@ impl<'a> Sweep<'a> {
         if !self.settle() {
             return None;
         }
-        let report = manifold::check(self.t, self.complex, &self.interior);
+        let (report, faces) = manifold::check_with_faces(self.t, self.complex, &self.interior);
         let valid = criterion.accepts(&report);
         steps.push(Step::new(alpha, valid, &report));
         valid.then(|| Found {
             alpha,
             interior: self.interior.clone(),
+            faces,
             report,
             valid,
             steps: steps.clone(),
@@ -513,7 +527,9 @@ mod tests {
         // the star test's shortcut for an all-interior star passes it; the full check does not.
         assert!(e.evaluations <= 1, "{e:?}");
         assert!(
-            e.steps.iter().all(|s| !s.valid && s.nonmanifold_vertices == 1),
+            e.steps
+                .iter()
+                .all(|s| !s.valid && s.nonmanifold_vertices == 1),
             "{e:?}"
         );
         let b = bisect(&t, &k, &radii, interval(), Criterion::default()).unwrap_err();

@@ -50,6 +50,28 @@ pub fn volume(t: &Triangulation, points: &[DVec3], interior: &[bool]) -> f64 {
     sums.iter().sum()
 }
 
+/// Volume enclosed by outward-oriented `faces` (the boundary of some cells): by the divergence
+/// theorem, the sum of the signed tetrahedra each face spans with one point of the boundary.
+/// For the boundary of a set of cells this is that set's [`volume`], inner shells of cavities
+/// counting negative, whether or not the boundary is a manifold; it costs a pass over the
+/// boundary instead of over every interior cell. Summed in face order: the same bits for the same
+/// faces.
+pub fn enclosed_volume(t: &Triangulation, points: &[DVec3], faces: &[[u32; 3]]) -> f64 {
+    let Some(first) = faces.first() else {
+        return 0.0;
+    };
+    // A point of the boundary as the apex keeps every term of the size of the crown.
+    let apex = t.position(points, first[0]);
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| t.position(points, v) - apex);
+            a.dot(b.cross(c))
+        })
+        .sum::<f64>()
+        / 6.0
+}
+
 /// Total area of the faces.
 pub fn area(t: &Triangulation, points: &[DVec3], faces: &[[u32; 3]]) -> f64 {
     faces
@@ -120,6 +142,8 @@ mod tests {
             .sum();
         approx::assert_relative_eq!(signed, 1.0 / 6.0, epsilon = 1e-15);
         approx::assert_relative_eq!(volume(&t, &p, &[true]), 1.0 / 6.0, epsilon = 1e-15);
+        approx::assert_relative_eq!(enclosed_volume(&t, &p, &faces), 1.0 / 6.0, epsilon = 1e-15);
+        assert_eq!(enclosed_volume(&t, &p, &[]), 0.0);
         approx::assert_relative_eq!(
             area(&t, &p, &faces),
             1.5 + 3f64.sqrt() / 2.0,

@@ -140,8 +140,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             }
             if want(BenchPart::Crownshape) {
                 for backend in [Backend::Cgal, Backend::Rust] {
-                    if a.backends.is_empty() || a.backends.contains(&backend.as_str().to_string())
-                    {
+                    if a.backends.is_empty() || a.backends.contains(&backend.as_str().to_string()) {
                         items.extend(threads.iter().map(|&t| Item::Crownshape(backend, t)));
                     }
                 }

@@ -32,6 +32,85 @@ impl VertexParts {
     }
 }
 
+/// [`VertexParts::is_manifold`] at `v`, read off the boundary faces through `v` instead of the
+/// star's pieces: `v` is covered, and those faces form one disk around it (their link edges one
+/// simple cycle; none at all when every cell around `v` is interior and `v` is inside the hull).
+/// No adjacency is worked out, so this is the cheaper test for a vertex looked at once or twice;
+/// [`LocalStars`] pays off for one looked at many times. `links` is scratch.
+pub fn boundary_disk_at(
+    t: &Triangulation,
+    complex: &Complex,
+    interior: &[bool],
+    v: u32,
+    links: &mut Vec<[u32; 2]>,
+) -> bool {
+    let star = complex.star(v);
+    // One kind only: uncovered, or (as for every cell around a vertex of a real triangulation,
+    // connected through its facets) one interior piece, the infinite side the only exterior one.
+    let inside = star.iter().filter(|&&c| interior[c as usize]).count();
+    if inside == 0 || inside == star.len() {
+        return inside > 0;
+    }
+    links.clear();
+    for &c in star {
+        let c = c as usize;
+        if !interior[c] {
+            continue;
+        }
+        let (cell, across) = (&t.cells[c], &t.neighbors[c]);
+        for i in 0..4 {
+            let n = across[i];
+            if cell[i] == v || (n != NO_CELL && interior[n as usize]) {
+                continue;
+            }
+            // Facet i is a boundary face through v; its link edge joins its other two vertices.
+            let mut ends = [0u32; 2];
+            let mut k = 0;
+            for (j, &w) in cell.iter().enumerate() {
+                if j != i && w != v {
+                    ends[k] = w;
+                    k += 1;
+                }
+            }
+            links.push(ends);
+        }
+    }
+    // Both kinds meet at some facet through v, so there is a boundary face.
+    !links.is_empty() && one_cycle(links)
+}
+
+/// Whether the edges `links` (at least one) form one simple cycle: walked from the first edge,
+/// every node met has exactly one other edge, and the walk closes after using them all.
+fn one_cycle(links: &[[u32; 2]]) -> bool {
+    let m = links.len();
+    let start = links[0][0];
+    let (mut node, mut edge, mut walked) = (links[0][1], 0usize, 1usize);
+    loop {
+        let mut next = None;
+        for (e, l) in links.iter().enumerate() {
+            if e != edge && (l[0] == node || l[1] == node) {
+                if next.is_some() {
+                    return false; // three or more boundary faces on the edge to `node`
+                }
+                next = Some(e);
+            }
+        }
+        let Some(e) = next else {
+            return false; // an open edge
+        };
+        if node == start {
+            return e == 0 && walked == m;
+        }
+        if walked == m {
+            return false;
+        }
+        let l = links[e];
+        node = if l[0] == node { l[1] } else { l[0] };
+        edge = e;
+        walked += 1;
+    }
+}
+
 /// No neighbour in the star: the facet is on the convex hull (the infinite side).
 const HULL: u32 = u32::MAX;
 
@@ -684,6 +763,11 @@ mod tests {
                     "density {density}, vertex {v}: {p:?}, {fans} fans"
                 );
                 assert_eq!(p.interior == 0, !covered);
+                assert_eq!(
+                    boundary_disk_at(&t, &k, &interior, v, &mut Vec::new()),
+                    p.is_manifold(),
+                    "density {density}, vertex {v}: {p:?}"
+                );
                 pinched += usize::from(!p.is_manifold() && covered);
                 // The three ways of counting pieces agree wherever they apply.
                 let star = k.star(v);

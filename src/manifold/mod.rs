@@ -168,6 +168,16 @@ pub fn multiplicity(t: &Triangulation) -> Vec<u32> {
 
 /// The full manifold test of the boundary of `interior`.
 pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> ManifoldReport {
+    check_with_faces(t, complex, interior).0
+}
+
+/// [`check`], with the boundary faces it tested (as [`boundary_faces`] gives them), for callers
+/// that go on to build the mesh.
+pub fn check_with_faces(
+    t: &Triangulation,
+    complex: &Complex,
+    interior: &[bool],
+) -> (ManifoldReport, Vec<[u32; 3]>) {
     let mut report = ManifoldReport::default();
     let name = |v: u32| t.point_of_vertex[v as usize];
     let name_edge = |a: u32, b: u32| {
@@ -256,14 +266,10 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
             },
         );
     }
-    let mut covered = vec![false; nv];
-    for (cell, &inside) in t.cells.iter().zip(interior) {
-        if inside {
-            for &v in cell {
-                covered[v as usize] = true;
-            }
-        }
-    }
+    let covered: Vec<bool> = (0..nv as u32)
+        .into_par_iter()
+        .map(|v| complex.star(v).iter().any(|&c| interior[c as usize]))
+        .collect();
     for (p, &v) in t.vertex_of_point.iter().enumerate() {
         if !covered[v as usize] {
             report.uncovered_points += 1;
@@ -276,7 +282,7 @@ pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> Manifol
     if report.is_closed_manifold() && report.euler_characteristic % 2 == 0 {
         report.genus = Some(report.components as i64 - report.euler_characteristic / 2);
     }
-    report
+    (report, faces)
 }
 
 #[cfg(test)]

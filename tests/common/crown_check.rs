@@ -36,10 +36,17 @@ pub fn assert_valid_crown(what: &str, prepared: &Prepared, crown: &Crown, input:
         check.signed_volume,
         crown.volume
     );
+    // The crown's volume (from its faces) is the interior cells' summed one by one.
+    let t = &prepared.triangulation;
+    let cells = crownshape::boundary::volume(t, &prepared.recentred.points, &found.interior);
+    assert!(
+        (cells - crown.volume).abs() <= 1e-9 * cells,
+        "{what}: volume {} vs the cells' {cells}",
+        crown.volume
+    );
     let hits = find_self_intersections(&vertices, &crown.faces, 5);
     assert!(hits.is_empty(), "{what}: self-intersecting faces {hits:?}");
 
-    let t = &prepared.triangulation;
     let mut covered = vec![false; t.num_vertices()];
     for (cell, &inside) in t.cells.iter().zip(&found.interior) {
         if inside {
