@@ -4,41 +4,14 @@
 //! `$CROWNSHAPE_DATA` or `../shared/data` and skipped when missing. The points are recentred as
 //! the pipeline does. Run: `cargo bench --bench triangulation`.
 
-use std::path::PathBuf;
+mod common;
+
 use std::time::Duration;
 
+use common::{backends, scan};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use crownshape::points::{read_points, recentre};
 use crownshape::synthetic::SplitMix64;
-use crownshape::triangulation::Backend;
 use glam::DVec3;
-
-fn data_dir() -> PathBuf {
-    std::env::var_os("CROWNSHAPE_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
-}
-
-fn scan(name: &str) -> Option<Vec<DVec3>> {
-    let path = data_dir().join(name);
-    if !path.is_file() {
-        eprintln!("skipping {name}: not found at {}", path.display());
-        return None;
-    }
-    Some(recentre(&read_points(&path).ok()?.points).points)
-}
-
-fn backends() -> Vec<Backend> {
-    // Only the backends this build has.
-    Backend::ALL
-        .into_iter()
-        .filter(|b| {
-            b.triangulator()
-                .triangulate(&[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z])
-                .is_ok()
-        })
-        .collect()
-}
 
 fn bench_set(c: &mut Criterion, group: &str, points: &[DVec3], samples: usize, secs: u64) {
     let mut g = c.benchmark_group(group);

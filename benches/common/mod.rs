@@ -1,0 +1,37 @@
+//! What the criterion benches share: finding the real scans and the backends this build has.
+
+use std::path::PathBuf;
+
+use crownshape::points::{read_points, recentre};
+use crownshape::triangulation::Backend;
+use glam::DVec3;
+
+/// `$CROWNSHAPE_DATA`, else `../shared/data` beside the repository.
+pub fn data_dir() -> PathBuf {
+    std::env::var_os("CROWNSHAPE_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
+}
+
+/// The scan `name`'s points, recentred as the pipeline does; `None` (with a notice) when the
+/// file is not there.
+pub fn scan(name: &str) -> Option<Vec<DVec3>> {
+    let path = data_dir().join(name);
+    if !path.is_file() {
+        eprintln!("skipping {name}: not found at {}", path.display());
+        return None;
+    }
+    Some(recentre(&read_points(&path).ok()?.points).points)
+}
+
+/// Only the backends this build has.
+pub fn backends() -> Vec<Backend> {
+    Backend::ALL
+        .into_iter()
+        .filter(|b| {
+            b.triangulator()
+                .triangulate(&[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z])
+                .is_ok()
+        })
+        .collect()
+}
