@@ -240,6 +240,31 @@ void for_range(std::uint32_t threads, std::size_t n, const F& body) {
   });
 }
 
+// The squared circumradius of a cell, accurate whatever its shape. The kernel's double
+// construction is accurate to a few ulps for a well-shaped cell, but for a nearly flat one (four
+// points of a decimal grid on one plane, non-coplanar only after rounding to binary) its
+// determinant loses every digit: the result then depends on the vertex order, can be +inf or NaN,
+// and disagrees with the exact value by any amount. Such cells (volume tiny against the product of
+// their edge lengths) are recomputed with exact arithmetic and rounded to double.
+double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2, const Point& p3) {
+  const double ax = p1.x() - p0.x(), ay = p1.y() - p0.y(), az = p1.z() - p0.z();
+  const double bx = p2.x() - p0.x(), by = p2.y() - p0.y(), bz = p2.z() - p0.z();
+  const double cx = p3.x() - p0.x(), cy = p3.y() - p0.y(), cz = p3.z() - p0.z();
+  const double det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
+  const double scale = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz) *
+                                 (cx * cx + cy * cy + cz * cz));
+  // |det| / scale is the cell's volume against the box of its edges; below 1e-6 the double
+  // determinant may have lost more than ten of its sixteen digits.
+  if (std::isfinite(scale) && std::abs(det) > 1e-6 * scale) {
+    const double r = CGAL::squared_radius(p0, p1, p2, p3);
+    if (std::isfinite(r)) return r;
+  }
+  const auto e = [](const Point& p) { return EK::Point_3(p.x(), p.y(), p.z()); };
+  const EK::FT r = CGAL::squared_radius(e(p0), e(p1), e(p2), e(p3));
+  const double d = CGAL::to_double(CGAL::exact(r));
+  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+}
+
 // Takes `dt` (whose vertex infos are input indices) into `out` in canonical form and destroys it:
 // - vertex ids ascend with the first input index on the vertex (`point_of_vertex` is sorted);
 // - each cell's vertices are in `canonical_order`, its neighbours permuted with them;
@@ -283,13 +308,24 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
   // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
   out.cells.resize(nc);
   out.neighbors.resize(nc);
+  out.sq_radius.resize(nc);
   const auto take = [&](typename Dt::Cell_handle c) {
     std::array<Index, 4> v, nb;
     for (int i = 0; i < 4; ++i) {
       v[i] = c->vertex(i)->info();
       nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
     }
+    const std::array<Index, 4> cgal_order = v;
     canonical_order(v, nb);
+    // The radius from the vertices in canonical order, so it never depends on the thread count;
+    // their points are at hand here, beside the ids just read.
+    std::array<const Point*, 4> p{};
+    for (int k = 0; k < 4; ++k) {
+      for (int i = 0; i < 4; ++i) {
+        if (cgal_order[i] == v[k]) p[k] = &c->vertex(i)->point();
+      }
+    }
+    out.sq_radius[c->info()] = accurate_squared_radius(*p[0], *p[1], *p[2], *p[3]);
     out.cells[c->info()] = v;
     out.neighbors[c->info()] = nb;
   };
@@ -370,70 +406,40 @@ std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
   return out;
 }
 
-// The squared circumradius of a cell, accurate whatever its shape. The kernel's double
-// construction is accurate to a few ulps for a well-shaped cell, but for a nearly flat one (four
-// points of a decimal grid on one plane, non-coplanar only after rounding to binary) its
-// determinant loses every digit: the result then depends on the vertex order, can be +inf or NaN,
-// and disagrees with the exact value by any amount. Such cells (volume tiny against the product of
-// their edge lengths) are recomputed with exact arithmetic and rounded to double.
-double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2, const Point& p3) {
-  const double ax = p1.x() - p0.x(), ay = p1.y() - p0.y(), az = p1.z() - p0.z();
-  const double bx = p2.x() - p0.x(), by = p2.y() - p0.y(), bz = p2.z() - p0.z();
-  const double cx = p3.x() - p0.x(), cy = p3.y() - p0.y(), cz = p3.z() - p0.z();
-  const double det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
-  const double scale = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz) *
-                                 (cx * cx + cy * cy + cz * cz));
-  // |det| / scale is the cell's volume against the box of its edges; below 1e-6 the double
-  // determinant may have lost more than ten of its sixteen digits.
-  if (std::isfinite(scale) && std::abs(det) > 1e-6 * scale) {
-    const double r = CGAL::squared_radius(p0, p1, p2, p3);
-    if (std::isfinite(r)) return r;
-  }
-  const auto e = [](const Point& p) { return EK::Point_3(p.x(), p.y(), p.z()); };
-  const EK::FT r = CGAL::squared_radius(e(p0), e(p1), e(p2), e(p3));
-  const double d = CGAL::to_double(CGAL::exact(r));
-  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
-}
-
 void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
                  rust::Slice<std::uint32_t> vertex_of_point,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
                  rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius) {
   const std::size_t nc = t.order.size();
-  if (vertex_of_point.size() != t.vertex_of_point.size() ||
+  if (vertex_of_point.size() != t.vertex_of_point.size() || xyz.size() != 3 * t.vertex_of_point.size() ||
       point_of_vertex.size() != t.point_of_vertex.size() || cells.size() != 4 * nc ||
       neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
     throw std::runtime_error("export_into: the output arrays do not have the triangulation's sizes");
   }
   std::copy(t.vertex_of_point.begin(), t.vertex_of_point.end(), vertex_of_point.begin());
   release(t.vertex_of_point);
-
-  const auto point = [&](Index v) {
-    const std::size_t i = 3 * static_cast<std::size_t>(t.point_of_vertex[v]);
-    return Point(xyz[i], xyz[i + 1], xyz[i + 2]);
-  };
-  for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) {
-      const std::array<Index, 4>& v = t.cells[t.order[k]];
-      std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
-      // From the canonical vertex order, so a radius never depends on the thread count.
-      sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-    }
-  });
-  release(t.cells);
   std::copy(t.point_of_vertex.begin(), t.point_of_vertex.end(), point_of_vertex.begin());
   release(t.point_of_vertex);
 
-  // Neighbours renumbered: the new id of CGAL's cell c is its place in `order`.
+  // The new id of CGAL's cell c is its place in `order` (distinct places: written in parallel).
   std::vector<Index> new_id(nc);
-  for (std::size_t k = 0; k < nc; ++k) new_id[t.order[k]] = static_cast<Index>(k);
+  for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) new_id[t.order[k]] = static_cast<Index>(k);
+  });
+  // One gather in canonical order: vertices, radius, neighbours renumbered.
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
-      const std::array<Index, 4>& nb = t.neighbors[t.order[k]];
+      const Index c = t.order[k];
+      const std::array<Index, 4>& v = t.cells[c];
+      std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
+      sq_circumradius[k] = t.sq_radius[c];
+      const std::array<Index, 4>& nb = t.neighbors[c];
       for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
     }
   });
+  release(t.cells);
   release(t.neighbors);
+  release(t.sq_radius);
   release(t.order);
 }
 

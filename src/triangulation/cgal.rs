@@ -67,7 +67,8 @@ mod ffi {
             export_threads: u32,
         ) -> Result<UniquePtr<TriangulationExport>>;
         /// Writes the triangulation into arrays sized from its counts (four ids per cell) and
-        /// computes the squared radii from the same `xyz`; see `export` below for the layout.
+        /// frees the export (`xyz`: the triangulated points, for a size check); see `export` below
+        /// for the layout.
         fn export_into(
             t: Pin<&mut TriangulationExport>,
             xyz: &[f64],
