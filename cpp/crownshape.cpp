@@ -308,24 +308,13 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
   // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
   out.cells.resize(nc);
   out.neighbors.resize(nc);
-  out.sq_radius.resize(nc);
   const auto take = [&](typename Dt::Cell_handle c) {
     std::array<Index, 4> v, nb;
     for (int i = 0; i < 4; ++i) {
       v[i] = c->vertex(i)->info();
       nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
     }
-    const std::array<Index, 4> cgal_order = v;
     canonical_order(v, nb);
-    // The radius from the vertices in canonical order, so it never depends on the thread count;
-    // their points are at hand here, beside the ids just read.
-    std::array<const Point*, 4> p{};
-    for (int k = 0; k < 4; ++k) {
-      for (int i = 0; i < 4; ++i) {
-        if (cgal_order[i] == v[k]) p[k] = &c->vertex(i)->point();
-      }
-    }
-    out.sq_radius[c->info()] = accurate_squared_radius(*p[0], *p[1], *p[2], *p[3]);
     out.cells[c->info()] = v;
     out.neighbors[c->info()] = nb;
   };
@@ -418,29 +407,33 @@ void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
   }
   std::copy(t.vertex_of_point.begin(), t.vertex_of_point.end(), vertex_of_point.begin());
   release(t.vertex_of_point);
-  std::copy(t.point_of_vertex.begin(), t.point_of_vertex.end(), point_of_vertex.begin());
-  release(t.point_of_vertex);
 
   // The new id of CGAL's cell c is its place in `order` (distinct places: written in parallel).
   std::vector<Index> new_id(nc);
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) new_id[t.order[k]] = static_cast<Index>(k);
   });
+  const auto point = [&](Index v) {
+    const std::size_t i = 3 * static_cast<std::size_t>(t.point_of_vertex[v]);
+    return Point(xyz[i], xyz[i + 1], xyz[i + 2]);
+  };
   // One gather in canonical order: vertices, radius, neighbours renumbered.
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
       const Index c = t.order[k];
       const std::array<Index, 4>& v = t.cells[c];
       std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
-      sq_circumradius[k] = t.sq_radius[c];
+      // From the canonical vertex order, so a radius never depends on the thread count.
+      sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
       const std::array<Index, 4>& nb = t.neighbors[c];
       for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
     }
   });
   release(t.cells);
   release(t.neighbors);
-  release(t.sq_radius);
   release(t.order);
+  std::copy(t.point_of_vertex.begin(), t.point_of_vertex.end(), point_of_vertex.begin());
+  release(t.point_of_vertex);
 }
 
 rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz,

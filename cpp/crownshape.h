@@ -32,10 +32,8 @@ class TriangulationExport {
   std::int32_t dimension_ = 0;
   std::uint32_t threads = 1;  // for export_into's parallel loops
   std::vector<std::uint32_t> vertex_of_point, point_of_vertex;
-  // In CGAL's cell order: each cell's vertices in canonical order, its neighbours in CGAL's ids,
-  // its squared circumradius (from its vertices in canonical order).
+  // In CGAL's cell order: each cell's vertices in canonical order, its neighbours in CGAL's ids.
   std::vector<std::array<std::uint32_t, 4>> cells, neighbors;
-  std::vector<double> sq_radius;
   // order[k] is the CGAL id of the k-th cell in canonical (sorted) order.
   std::vector<std::uint32_t> order;
 };
@@ -49,8 +47,8 @@ std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
                                                  std::uint32_t insert_threads,
                                                  std::uint32_t export_threads);
 
-// Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell) and
-// frees `t`'s vectors. `xyz` is the triangulated points' array (only its length is checked).
+// Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell),
+// computing the squared radii from the same `xyz`, and frees `t`'s vectors.
 void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
                  rust::Slice<std::uint32_t> vertex_of_point,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,

@@ -66,9 +66,9 @@ mod ffi {
             insert_threads: u32,
             export_threads: u32,
         ) -> Result<UniquePtr<TriangulationExport>>;
-        /// Writes the triangulation into arrays sized from its counts (four ids per cell) and
-        /// frees the export (`xyz`: the triangulated points, for a size check); see `export` below
-        /// for the layout.
+        /// Writes the triangulation into arrays sized from its counts (four ids per cell),
+        /// computes the squared radii from the same `xyz`, and frees the export; see `export`
+        /// below for the layout.
         fn export_into(
             t: Pin<&mut TriangulationExport>,
             xyz: &[f64],
