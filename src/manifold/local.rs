@@ -14,6 +14,7 @@
 
 use rayon::prelude::*;
 
+use super::boundary_links;
 use crate::triangulation::{Complex, Triangulation, NO_CELL};
 
 /// How the star of a vertex splits into interior and exterior pieces.
@@ -51,30 +52,7 @@ pub fn boundary_disk_at(
     if inside == 0 || inside == star.len() {
         return inside > 0;
     }
-    links.clear();
-    for &c in star {
-        let c = c as usize;
-        if !interior[c] {
-            continue;
-        }
-        let (cell, across) = (&t.cells[c], &t.neighbors[c]);
-        for i in 0..4 {
-            let n = across[i];
-            if cell[i] == v || (n != NO_CELL && interior[n as usize]) {
-                continue;
-            }
-            // Facet i is a boundary face through v; its link edge joins its other two vertices.
-            let mut ends = [0u32; 2];
-            let mut k = 0;
-            for (j, &w) in cell.iter().enumerate() {
-                if j != i && w != v {
-                    ends[k] = w;
-                    k += 1;
-                }
-            }
-            links.push(ends);
-        }
-    }
+    boundary_links(t, complex, interior, v, links);
     // Both kinds meet at some facet through v, so there is a boundary face.
     !links.is_empty() && one_cycle(links)
 }
@@ -578,54 +556,25 @@ impl LocalStars {
         complex: &Complex,
         interior: &[bool],
     ) -> Vec<VertexParts> {
-        self.parts_in_parallel(
-            t,
-            complex,
-            interior,
-            (0..t.num_vertices() as u32).into_par_iter(),
-        )
-    }
-
-    /// [`LocalStars::parts`] of each of `vertices`, in parallel, keeping the adjacency of every
-    /// star that has both kinds of cells.
-    pub fn parts_of(
-        &mut self,
-        t: &Triangulation,
-        complex: &Complex,
-        interior: &[bool],
-        vertices: &[u32],
-    ) -> Vec<VertexParts> {
-        self.parts_in_parallel(t, complex, interior, vertices.par_iter().copied())
-    }
-
-    fn parts_in_parallel(
-        &mut self,
-        t: &Triangulation,
-        complex: &Complex,
-        interior: &[bool],
-        vertices: impl IndexedParallelIterator<Item = u32>,
-    ) -> Vec<VertexParts> {
         let this = &*self;
-        let found: Vec<(u32, VertexParts, Option<Found>)> = vertices
+        let found: Vec<(VertexParts, Option<Found>)> = (0..t.num_vertices() as u32)
+            .into_par_iter()
             .map_init(Vec::new, |parent, v| {
                 let star = complex.star(v);
                 if let Some(kept) = this.kept(star, v) {
-                    return (v, kept.parts(star, interior, parent), None);
+                    return (kept.parts(star, interior, parent), None);
                 }
                 if let Some(p) = uniform_parts(star, interior, || this.on_hull[v as usize]) {
-                    return (v, p, None);
+                    return (p, None);
                 }
                 let found = Found::work_out(t, star, v);
-                (v, found.kept().parts(star, interior, parent), Some(found))
+                (found.kept().parts(star, interior, parent), Some(found))
             })
             .collect();
         let mut parts = Vec::with_capacity(found.len());
-        for (v, p, adjacency) in found {
+        for (v, (p, adjacency)) in found.into_iter().enumerate() {
             if let Some(a) = adjacency {
-                // A vertex listed twice is worked out twice; keep it once.
-                if self.start[v as usize] == u32::MAX {
-                    self.keep(v, &a);
-                }
+                self.keep(v as u32, &a);
             }
             parts.push(p);
         }

@@ -85,7 +85,20 @@ pub fn vertex_fans(
     v: u32,
     scratch: &mut FanScratch,
 ) -> u32 {
-    scratch.links.clear();
+    boundary_links(t, complex, interior, v, &mut scratch.links);
+    scratch.count_components()
+}
+
+/// The link edges of the boundary faces through `v` (for each face, its two vertices other than
+/// `v`), into `links`, which is cleared first.
+pub(crate) fn boundary_links(
+    t: &Triangulation,
+    complex: &Complex,
+    interior: &[bool],
+    v: u32,
+    links: &mut Vec<[u32; 2]>,
+) {
+    links.clear();
     for &c in complex.star(v) {
         let c = c as usize;
         if !interior[c] {
@@ -96,7 +109,7 @@ pub fn vertex_fans(
             if cell[i] == v || crate::classification::neighbour_interior(t, interior, c, i) {
                 continue;
             }
-            // facet i of c is a boundary face through v: its link edge joins the other two.
+            // Facet i of c is a boundary face through v: its link edge joins the other two.
             let mut ends = [0u32; 2];
             let mut k = 0;
             for (j, &w) in cell.iter().enumerate() {
@@ -105,10 +118,9 @@ pub fn vertex_fans(
                     k += 1;
                 }
             }
-            scratch.links.push(ends);
+            links.push(ends);
         }
     }
-    scratch.count_components()
 }
 
 /// Reusable buffers for [`vertex_fans`].
