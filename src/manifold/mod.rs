@@ -169,15 +169,6 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-/// For every vertex, how many input points it stands for (duplicates merged into it).
-pub fn multiplicity(t: &Triangulation) -> Vec<u32> {
-    let mut m = vec![0u32; t.num_vertices()];
-    for &v in &t.vertex_of_point {
-        m[v as usize] += 1;
-    }
-    m
-}
-
 /// The full manifold test of the boundary of `interior`.
 pub fn check(t: &Triangulation, complex: &Complex, interior: &[bool]) -> ManifoldReport {
     check_with_faces(t, complex, interior).0

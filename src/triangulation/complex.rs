@@ -9,9 +9,6 @@ use super::Triangulation;
 /// faces into the cell (its normal by the right-hand rule points to vertex `i`).
 const FACET_INWARD: [[usize; 3]; 4] = [[1, 3, 2], [0, 2, 3], [0, 3, 1], [0, 1, 2]];
 
-/// The six edges of a cell as pairs of local vertex indices.
-pub const CELL_EDGES: [[usize; 2]; 6] = [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]];
-
 /// The vertices of facet `i` of `cell`, oriented to face away from the cell: seen from outside the
 /// cell they run counter-clockwise.
 #[inline]
