@@ -400,7 +400,8 @@ void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
                  rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius) {
   const std::size_t nc = t.order.size();
-  if (vertex_of_point.size() != t.vertex_of_point.size() || xyz.size() != 3 * t.vertex_of_point.size() ||
+  if (vertex_of_point.size() != t.vertex_of_point.size() ||
+      xyz.size() != 3 * t.vertex_of_point.size() ||
       point_of_vertex.size() != t.point_of_vertex.size() || cells.size() != 4 * nc ||
       neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
     throw std::runtime_error("export_into: the output arrays do not have the triangulation's sizes");
