@@ -10,14 +10,13 @@ mod common;
 
 use std::time::Duration;
 
-use common::{backends, scan};
+use common::{backends, scan, uniform_cloud};
 use criterion::{criterion_group, criterion_main, Criterion};
 use crownshape::alpha_search::{exact, Criterion as Accept};
 use crownshape::classification::{Interval, Radii};
 use crownshape::manifold;
 use crownshape::output::{encode_mesh, MeshFormat, WriteOptions};
 use crownshape::pipeline::{prepare, Search};
-use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::Complex;
 use glam::DVec3;
 
@@ -68,10 +67,7 @@ fn bench_stages(c: &mut Criterion, group: &str, points: &[DVec3]) {
 }
 
 fn stages(c: &mut Criterion) {
-    let mut rng = SplitMix64(1);
-    let uniform: Vec<DVec3> = (0..100_000)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
-        .collect();
+    let uniform = uniform_cloud(100_000);
     bench_stages(c, "stages_uniform", &uniform);
     for (group, file) in [
         ("stages_rtls", "rtls_pc_tree_leafon.txt"),

@@ -8,9 +8,8 @@ mod common;
 
 use std::time::Duration;
 
-use common::{backends, scan};
+use common::{backends, scan, uniform_cloud};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use crownshape::synthetic::SplitMix64;
 use glam::DVec3;
 
 fn bench_set(c: &mut Criterion, group: &str, points: &[DVec3], samples: usize, secs: u64) {
@@ -32,10 +31,7 @@ fn bench_set(c: &mut Criterion, group: &str, points: &[DVec3], samples: usize, s
 }
 
 fn triangulation(c: &mut Criterion) {
-    let mut rng = SplitMix64(1);
-    let uniform: Vec<DVec3> = (0..100_000)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
-        .collect();
+    let uniform = uniform_cloud(100_000);
     bench_set(c, "uniform", &uniform, 10, 8);
     if let Some(points) = scan("rtls_pc_tree_leafon.txt") {
         bench_set(c, "rtls_pc_tree_leafon", &points, 10, 8);

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crownshape::points::{read_points, recentre};
+use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::Backend;
 use glam::DVec3;
 
@@ -33,5 +34,13 @@ pub fn backends() -> Vec<Backend> {
                 .triangulate(&[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z])
                 .is_ok()
         })
+        .collect()
+}
+
+/// `n` seeded points uniform in a 10 m cube: the synthetic cloud every bench also runs on.
+pub fn uniform_cloud(n: usize) -> Vec<DVec3> {
+    let mut rng = SplitMix64(1);
+    (0..n)
+        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
         .collect()
 }
