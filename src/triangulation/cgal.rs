@@ -21,10 +21,10 @@ const BACKEND: &str = "cgal";
 /// Measured on this project's idle 2-core machine, 2026-12-15 (the whole bridge call, insertion
 /// and export, median of 5, sequential against parallel insertion with a 2-thread export): even at
 /// 5,000 points (24.5 ms against 24.0 ms), 10,000 points 47-52 ms against 41-52 ms, 20,000 points
-/// 106-127 ms against 80-85 ms, rtls (75,812 points) 420-580 ms against 345-383 ms, and every
+/// 106-127 ms against 80-92 ms, rtls (75,812 points) 420-580 ms against 345-383 ms, and every
 /// shared scan from 14,667 points up no slower in parallel. Under load (another process holding
-/// the second core) the parallel insertion loses at every size below a million points; the
-/// measurement for that, and `--threads 1` for such machines, are in docs/BENCHMARKS.md.
+/// the second core) two threads lost at every size up to a million points (measured 2026-12-13,
+/// best of three); `--threads 1` is the setting for such machines (docs/BENCHMARKS.md).
 pub const PARALLEL_MIN_POINTS: usize = 10_000;
 
 #[cfg(feature = "cgal")]
