@@ -31,6 +31,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
@@ -268,7 +269,8 @@ double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2
 // Takes `dt` (whose vertex infos are input indices) into `out` in canonical form and destroys it:
 // - vertex ids ascend with the first input index on the vertex (`point_of_vertex` is sorted);
 // - each cell's vertices are in `canonical_order`, its neighbours permuted with them;
-// - `out.order` sorts the cells by their (canonical) vertex tuple.
+// - `out.cells` are sorted by that vertex tuple; `out.order[k]` is the CGAL id of cell k, whose
+//   neighbours (CGAL ids) are `out.neighbors[out.order[k]]`.
 // None of this depends on the order in which CGAL created or iterates its cells. `export_into`
 // then writes the arrays in that order, renumbering the neighbours and computing the radii.
 template <class Dt>
@@ -277,54 +279,33 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
   const std::size_t n = first_of.size();
   out.threads = threads;
   out.dimension_ = dt->dimension();
-
-  // Vertices: the k-th first occurrence in input order is vertex k.
-  out.vertex_of_point.reserve(n);
-  out.point_of_vertex.reserve(dt->number_of_vertices());
-  for (std::size_t i = 0; i < n; ++i) {
-    if (first_of[i] == i) {
-      out.vertex_of_point.push_back(static_cast<Index>(out.point_of_vertex.size()));
-      out.point_of_vertex.push_back(static_cast<Index>(i));
-    } else {
-      out.vertex_of_point.push_back(out.vertex_of_point[first_of[i]]);  // first_of[i] < i
-    }
-  }
-  release(first_of);
-  if (out.point_of_vertex.size() != dt->number_of_vertices()) {
-    throw std::runtime_error("CGAL has " + std::to_string(dt->number_of_vertices()) +
-                             " vertices for " + std::to_string(out.point_of_vertex.size()) +
-                             " distinct points");
-  }
+  const int dimension = out.dimension_;
   // Lower-dimensional input has no finite cells; the Rust side turns this into an error.
-  if (out.dimension_ < 3) return;
-
-  const std::size_t nv = out.point_of_vertex.size();
-  const std::size_t nc = dt->number_of_finite_cells();
+  const std::size_t nc = dimension < 3 ? 0 : dt->number_of_finite_cells();
   if (nc >= static_cast<std::size_t>(kNone)) {
     throw std::runtime_error("too many cells for 32-bit ids: " + std::to_string(nc));
   }
-  for (auto v : dt->finite_vertex_handles()) v->info() = out.vertex_of_point[v->info()];
 
-  // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
-  out.cells.resize(nc);
-  out.neighbors.resize(nc);
-  const auto take = [&](typename Dt::Cell_handle c) {
-    std::array<Index, 4> v, nb;
-    for (int i = 0; i < 4; ++i) {
-      v[i] = c->vertex(i)->info();
-      nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
+  // Vertices: the k-th first occurrence in input order is vertex k; the vertex infos become ids.
+  const auto number_vertices = [&] {
+    out.vertex_of_point.reserve(n);
+    out.point_of_vertex.reserve(dt->number_of_vertices());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (first_of[i] == i) {
+        out.vertex_of_point.push_back(static_cast<Index>(out.point_of_vertex.size()));
+        out.point_of_vertex.push_back(static_cast<Index>(i));
+      } else {
+        out.vertex_of_point.push_back(out.vertex_of_point[first_of[i]]);  // first_of[i] < i
+      }
     }
-    canonical_order(v, nb);
-    out.cells[c->info()] = v;
-    out.neighbors[c->info()] = nb;
+    release(first_of);
+    if (dimension < 3 || out.point_of_vertex.size() != dt->number_of_vertices()) return;
+    for (auto v : dt->finite_vertex_handles()) v->info() = out.vertex_of_point[v->info()];
   };
-  // Finite cells numbered in CGAL's order, infinite ones marked kNone, in one pass.
-  if (threads <= 1) {
-    Index id = 0;
-    for (auto c : dt->all_cell_handles()) c->info() = dt->is_infinite(c) ? kNone : id++;
-    for (auto c : dt->finite_cell_handles()) take(c);
-  } else {
-    std::vector<typename Dt::Cell_handle> handles;
+  // Cells: finite ones numbered in CGAL's order (their handles kept for a parallel read-out),
+  // infinite ones marked kNone, in one pass.
+  std::vector<typename Dt::Cell_handle> handles;
+  const auto number_cells = [&] {
     handles.reserve(nc);
     for (auto c : dt->all_cell_handles()) {
       if (dt->is_infinite(c)) {
@@ -334,28 +315,102 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
       c->info() = static_cast<Index>(handles.size());
       handles.push_back(c);
     }
+  };
+  // The two passes touch different records; the cell pass is the long one.
+  if (threads > 1 && dimension == 3) {
+    run_with_threads(threads, [&] { tbb::parallel_invoke(number_vertices, number_cells); });
+  } else {
+    number_vertices();
+  }
+  if (out.point_of_vertex.size() != dt->number_of_vertices()) {
+    throw std::runtime_error("CGAL has " + std::to_string(dt->number_of_vertices()) +
+                             " vertices for " + std::to_string(out.point_of_vertex.size()) +
+                             " distinct points");
+  }
+  if (dimension < 3) return;
+  const std::size_t nv = out.point_of_vertex.size();
+
+  // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
+  std::vector<std::array<Index, 4>> cells(nc);
+  out.neighbors.resize(nc);
+  const auto take = [&](typename Dt::Cell_handle c) {
+    std::array<Index, 4> v, nb;
+    for (int i = 0; i < 4; ++i) {
+      v[i] = c->vertex(i)->info();
+      nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
+    }
+    canonical_order(v, nb);
+    cells[c->info()] = v;
+    out.neighbors[c->info()] = nb;
+  };
+  if (threads <= 1) {
+    Index id = 0;
+    for (auto c : dt->all_cell_handles()) c->info() = dt->is_infinite(c) ? kNone : id++;
+    for (auto c : dt->finite_cell_handles()) take(c);
+  } else {
     for_range(threads, nc, [&](std::size_t begin, std::size_t end) {
       for (std::size_t k = begin; k < end; ++k) take(handles[k]);
     });
+    release(handles);
   }
   dt.reset();  // the largest structure by far: free it before the output arrays grow
 
-  // Cells sorted by vertex tuple: a counting sort on the smallest vertex, then each bucket (six or
-  // seven cells on average) sorted on the rest. order[new id] = CGAL id.
-  std::vector<Index> start(nv + 1, 0);
-  for (const auto& v : out.cells) ++start[v[0] + 1];
-  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  out.order.resize(nc);
-  {
-    std::vector<Index> next(start.begin(), start.end() - 1);
-    for (std::size_t c = 0; c < nc; ++c) out.order[next[out.cells[c][0]]++] = static_cast<Index>(c);
-  }
-  for_range(threads, nv, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t v = begin; v < end; ++v) {
-      std::sort(out.order.begin() + start[v], out.order.begin() + start[v + 1],
-                [&](Index a, Index b) { return out.cells[a] < out.cells[b]; });
+  // Cells sorted by vertex tuple: a counting sort on the smallest vertex over `parts` slices of
+  // the cells at once, then each bucket (six or seven cells on average) sorted on the other three.
+  // The sort moves the cells themselves, so every comparison reads adjacent memory.
+  const std::size_t parts = std::min<std::size_t>(std::max<std::uint32_t>(threads, 1), 8);
+  const std::size_t chunk = (nc + parts - 1) / parts;
+  const auto slice = [&](std::size_t p) {
+    return std::make_pair(std::min(nc, p * chunk), std::min(nc, (p + 1) * chunk));
+  };
+  std::vector<std::vector<Index>> next(parts, std::vector<Index>(nv, 0));
+  for_range(threads, parts, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      const auto [lo, hi] = slice(p);
+      for (std::size_t c = lo; c < hi; ++c) ++next[p][cells[c][0]];
     }
   });
+  // Each slice's counts become the places its cells take in each bucket.
+  std::vector<Index> start(nv + 1);
+  Index place = 0;
+  for (std::size_t v = 0; v < nv; ++v) {
+    start[v] = place;
+    for (auto& counts : next) {
+      const Index size = counts[v];
+      counts[v] = place;
+      place += size;
+    }
+  }
+  start[nv] = place;
+  // A sorted record is the cell's other three vertices and its CGAL id; the bucket is the first.
+  std::vector<std::array<Index, 4>> sorted(nc);
+  for_range(threads, parts, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      const auto [lo, hi] = slice(p);
+      for (std::size_t c = lo; c < hi; ++c) {
+        const std::array<Index, 4>& v = cells[c];
+        sorted[next[p][v[0]]++] = {v[1], v[2], v[3], static_cast<Index>(c)};
+      }
+    }
+  });
+  release(next);
+  release(cells);
+  // No two cells have the same vertices, so the CGAL id never decides.
+  out.order.resize(nc);
+  for_range(threads, nv, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      const auto first = sorted.begin() + start[v], last = sorted.begin() + start[v + 1];
+      std::sort(first, last, [](const std::array<Index, 4>& a, const std::array<Index, 4>& b) {
+        return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+      });
+      for (std::size_t k = start[v]; k < start[v + 1]; ++k) {
+        const std::array<Index, 4> r = sorted[k];
+        out.order[k] = r[3];
+        sorted[k] = {static_cast<Index>(v), r[0], r[1], r[2]};
+      }
+    }
+  });
+  out.cells = std::move(sorted);
 }
 
 void require_3d(int dimension, std::size_t vertices) {
@@ -421,12 +476,11 @@ void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
   // One gather in canonical order: vertices, radius, neighbours renumbered.
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
-      const Index c = t.order[k];
-      const std::array<Index, 4>& v = t.cells[c];
+      const std::array<Index, 4>& v = t.cells[k];
       std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
       // From the canonical vertex order, so a radius never depends on the thread count.
       sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-      const std::array<Index, 4>& nb = t.neighbors[c];
+      const std::array<Index, 4>& nb = t.neighbors[t.order[k]];
       for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
     }
   });

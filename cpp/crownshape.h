@@ -32,10 +32,12 @@ class TriangulationExport {
   std::int32_t dimension_ = 0;
   std::uint32_t threads = 1;  // for export_into's parallel loops
   std::vector<std::uint32_t> vertex_of_point, point_of_vertex;
-  // In CGAL's cell order: each cell's vertices in canonical order, its neighbours in CGAL's ids.
-  std::vector<std::array<std::uint32_t, 4>> cells, neighbors;
-  // order[k] is the CGAL id of the k-th cell in canonical (sorted) order.
+  // The cells in canonical (sorted) order, each one's vertices in canonical order.
+  std::vector<std::array<std::uint32_t, 4>> cells;
+  // order[k] is the CGAL id of cells[k].
   std::vector<std::uint32_t> order;
+  // In CGAL's cell order: each cell's neighbours (CGAL ids), permuted with its vertices.
+  std::vector<std::array<std::uint32_t, 4>> neighbors;
 };
 
 // The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values), built by
