@@ -3,7 +3,16 @@
 //! found from its interior cell, and each facet is enumerated once from its lower-id cell. Edges
 //! need no ids either: the full manifold test groups the boundary's edges by [`edge_key`].
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use rayon::prelude::*;
+
 use super::Triangulation;
+
+/// Below this many cells [`Complex::new`] runs on one thread.
+pub const PARALLEL_MIN_CELLS: usize = 1 << 16;
+/// At most this many threads share [`Complex::new`] (each counts into an array per vertex).
+const MAX_PARTS: usize = 8;
 
 /// CGAL's `vertex_triple_index`: the vertices of facet `i` of a cell, ordered so that the facet
 /// faces into the cell (its normal by the right-hand rule points to vertex `i`).
@@ -27,29 +36,69 @@ pub struct Complex {
 }
 
 impl Complex {
-    /// Index `t`'s vertex stars.
+    /// Index `t`'s vertex stars, on all of rayon's threads from [`PARALLEL_MIN_CELLS`] cells.
+    /// The result is the same for any thread count.
     pub fn new(t: &Triangulation) -> Complex {
+        let parts = if t.cells.len() < PARALLEL_MIN_CELLS {
+            1
+        } else {
+            rayon::current_num_threads().clamp(1, MAX_PARTS)
+        };
+        Self::in_parts(t, parts)
+    }
+
+    /// [`Complex::new`] split into `parts` (at least 1) pieces of work.
+    fn in_parts(t: &Triangulation, parts: usize) -> Complex {
         let nc = t.cells.len();
         let nv = t.num_vertices();
+        let parts = parts.max(1);
 
+        // Star sizes, counted over `parts` slices of the cells at once.
+        let chunk = nc.div_ceil(parts).max(1);
+        let mut next: Vec<Vec<u32>> = t
+            .cells
+            .par_chunks(chunk)
+            .map(|cells| {
+                let mut count = vec![0u32; nv];
+                for cell in cells {
+                    for &v in cell {
+                        count[v as usize] += 1;
+                    }
+                }
+                count
+            })
+            .collect();
+        // Each slice's counts become the slots where its cells go in each star: after those of
+        // the slices before it, so every star ascends.
         let mut star_offsets = vec![0u32; nv + 1];
-        for cell in &t.cells {
-            for &v in cell {
-                star_offsets[v as usize + 1] += 1;
-            }
-        }
+        let mut slot = 0u32;
         for v in 0..nv {
-            star_offsets[v + 1] += star_offsets[v];
-        }
-        let mut fill = star_offsets.clone();
-        let mut star_cells = vec![0u32; 4 * nc];
-        for (c, cell) in t.cells.iter().enumerate() {
-            for &v in cell {
-                let slot = &mut fill[v as usize];
-                star_cells[*slot as usize] = c as u32;
-                *slot += 1;
+            star_offsets[v] = slot;
+            for count in &mut next {
+                let size = count[v];
+                count[v] = slot;
+                slot += size;
             }
         }
+        star_offsets[nv] = slot;
+
+        // Every slot is written once, by the slice that owns it (relaxed stores are plain ones).
+        let star_cells: Vec<AtomicU32> = (0..slot).map(|_| AtomicU32::new(0)).collect();
+        t.cells
+            .par_chunks(chunk)
+            .zip(next.par_iter_mut())
+            .enumerate()
+            .for_each(|(part, (cells, next))| {
+                for (i, cell) in cells.iter().enumerate() {
+                    let c = (part * chunk + i) as u32;
+                    for &v in cell {
+                        let s = &mut next[v as usize];
+                        star_cells[*s as usize].store(c, Ordering::Relaxed);
+                        *s += 1;
+                    }
+                }
+            });
+        let star_cells = star_cells.into_iter().map(AtomicU32::into_inner).collect();
 
         Complex {
             star_offsets,
@@ -81,7 +130,36 @@ pub fn edge_ends(key: u64) -> [u32; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::synthetic::SplitMix64;
     use crate::triangulation::fixtures::two_tets;
+    use crate::triangulation::{RustTriangulator, Triangulator};
+    use glam::DVec3;
+
+    /// The pieces of work only split the filling: any number of them gives the same stars, each
+    /// ascending, and every cell is in the star of each of its vertices.
+    #[test]
+    fn stars_are_the_same_in_any_number_of_parts() {
+        let mut rng = SplitMix64(7);
+        let points: Vec<DVec3> = (0..400)
+            .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()))
+            .collect();
+        let t = RustTriangulator.triangulate(&points).unwrap();
+        let one = Complex::in_parts(&t, 1);
+        for (c, cell) in t.cells.iter().enumerate() {
+            for &v in cell {
+                assert!(one.star(v).contains(&(c as u32)));
+            }
+        }
+        for v in 0..t.num_vertices() as u32 {
+            assert!(one.star(v).windows(2).all(|w| w[0] < w[1]));
+        }
+        assert_eq!(one.star_cells.len(), 4 * t.cells.len());
+        for parts in [2, 3, 8, 1000] {
+            let k = Complex::in_parts(&t, parts);
+            assert_eq!(k.star_offsets, one.star_offsets, "{parts} parts");
+            assert_eq!(k.star_cells, one.star_cells, "{parts} parts");
+        }
+    }
 
     #[test]
     fn stars_of_two_glued_tets_and_edge_keys() {
