@@ -28,7 +28,7 @@ fn bench_stages(c: &mut Criterion, group: &str, points: &[DVec3]) {
     let p = prepare(points, backend).expect("triangulation");
     let (t, k, r) = (&p.triangulation, &p.complex, &p.radii);
     let pts = &p.recentred.points;
-    let search = || exact(t, k, r, p.interval, Accept::default(), &mut |_| {});
+    let search = || exact(t, k, r, p.interval(), Accept::default(), &mut |_| {});
     let found = search().expect("a valid alpha");
     let crown = p.extract(found.clone());
     let mesh = p.mesh(&crown);

@@ -1,6 +1,7 @@
 //! The stages wired together: recentred points -> triangulation -> classification -> search ->
 //! boundary. The binary adds reading, writing and the command line around it.
 
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -42,10 +43,12 @@ pub struct Prepared {
     pub triangulation: Triangulation,
     pub complex: Complex,
     pub radii: Radii,
-    pub interval: Interval,
+    /// The interval, computed on first use ([`Prepared::interval`]): the exact search needs it
+    /// only for its error, so [`Prepared::crown`] computes it on another core meanwhile.
+    interval: OnceLock<Interval>,
     /// Seconds spent triangulating.
     pub triangulate_s: f64,
-    /// Seconds spent on radii, the facet/edge index and the interval.
+    /// Seconds spent on the radii and the vertex stars (the interval is not included).
     pub classify_s: f64,
 }
 
@@ -69,18 +72,14 @@ pub fn prepare_with(
     let triangulate_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let radii = Radii::new(&triangulation);
-    // The stars are built on one thread; the interval's parallel pass fills the others meanwhile.
-    let (complex, interval) = rayon::join(
-        || Complex::new(&triangulation),
-        || Interval::new(&triangulation, &recentred.points, &radii),
-    );
+    let complex = Complex::new(&triangulation);
     let classify_s = start.elapsed().as_secs_f64();
     Ok(Prepared {
         recentred,
         triangulation,
         complex,
         radii,
-        interval,
+        interval: OnceLock::new(),
         triangulate_s,
         classify_s,
     })
@@ -129,6 +128,13 @@ pub struct LocalSummary {
 }
 
 impl Prepared {
+    /// The alpha interval `[A, B]` over every cell and face radius (computed once, on first use).
+    pub fn interval(&self) -> Interval {
+        *self
+            .interval
+            .get_or_init(|| Interval::new(&self.triangulation, &self.recentred.points, &self.radii))
+    }
+
     /// Choose alpha and extract the crown.
     pub fn crown(
         &self,
@@ -138,8 +144,18 @@ impl Prepared {
     ) -> Result<Crown, NoValidAlpha> {
         let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
         let found = match search {
-            Search::Exact => alpha_search::exact(t, k, r, self.interval, criterion, progress)?,
-            Search::Bisect => alpha_search::bisect(t, k, r, self.interval, criterion)?,
+            Search::Exact => {
+                // The sweep is mostly sequential: the interval (which the report and the error
+                // name) takes the other cores meanwhile, and is ready when the scope ends.
+                let swept = rayon::in_place_scope(|scope| {
+                    scope.spawn(|_| {
+                        self.interval();
+                    });
+                    alpha_search::sweep(t, k, r, criterion, alpha_search::Start::Covering, progress)
+                });
+                swept.map_err(|steps| NoValidAlpha::new(self.interval(), criterion, steps))?
+            }
+            Search::Bisect => alpha_search::bisect(t, k, r, self.interval(), criterion)?,
             Search::Fixed(alpha) => alpha_search::fixed(t, k, r, alpha, criterion),
         };
         Ok(self.extract(found))

@@ -44,7 +44,7 @@ fn the_sweep_finds_the_first_valid_spectrum_value() {
                         &p.triangulation,
                         &p.complex,
                         &p.radii,
-                        p.interval,
+                        p.interval(),
                         criterion,
                         start,
                         &mut |_| {},

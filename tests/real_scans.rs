@@ -55,7 +55,7 @@ fn verify_scan(name: &str) {
         t,
         &prepared.complex,
         &prepared.radii,
-        prepared.interval,
+        prepared.interval(),
         Criterion::default(),
         Start::Empty,
         &mut |_| {},

@@ -102,6 +102,18 @@ pub struct NoValidAlpha {
     pub steps: Vec<Step>,
 }
 
+impl NoValidAlpha {
+    /// The error for a search over `interval` whose full evaluations were `steps`.
+    pub fn new(interval: Interval, criterion: Criterion, steps: Vec<Step>) -> Self {
+        NoValidAlpha {
+            interval,
+            criterion: criterion.name(),
+            evaluations: steps.len(),
+            steps,
+        }
+    }
+}
+
 /// Progress callback: fraction of the work done, in `[0, 1]`.
 pub type Progress<'a> = &'a mut dyn FnMut(f64);
 
@@ -188,12 +200,7 @@ pub fn bisect(
             candidates,
             ..best
         }),
-        None => Err(NoValidAlpha {
-            interval,
-            criterion: criterion.name(),
-            evaluations: candidates,
-            steps,
-        }),
+        None => Err(NoValidAlpha::new(interval, criterion, steps)),
     }
 }
 
@@ -406,6 +413,21 @@ pub fn exact_from(
     start: Start,
     progress: Progress<'_>,
 ) -> Result<Found, NoValidAlpha> {
+    sweep(t, complex, radii, criterion, start, progress)
+        .map_err(|steps| NoValidAlpha::new(interval, criterion, steps))
+}
+
+/// The sweep of [`exact_from`] without the interval, which only its error names (so a caller can
+/// compute the interval meanwhile): `Err` holds every full evaluation when no spectrum value
+/// meets `criterion`.
+pub fn sweep(
+    t: &Triangulation,
+    complex: &Complex,
+    radii: &Radii,
+    criterion: Criterion,
+    start: Start,
+    progress: Progress<'_>,
+) -> Result<Found, Vec<Step>> {
     // At the covering start, the start itself is the first candidate.
     let (mut sweep, order, mut alpha) = match start {
         Start::Empty => (Sweep::new(t, complex), radii.order(), None),
@@ -444,12 +466,7 @@ pub fn exact_from(
         }
         alpha = Some(a);
     }
-    Err(NoValidAlpha {
-        interval,
-        criterion: criterion.name(),
-        evaluations: steps.len(),
-        steps,
-    })
+    Err(steps)
 }
 
 #[cfg(test)]

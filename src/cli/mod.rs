@@ -473,7 +473,7 @@ fn reconstruct_local(
 
 fn interval(a: InputArgs) -> Result<ExitCode> {
     let (prepared, _) = read_and_prepare(&a)?;
-    let i = prepared.interval;
+    let i = prepared.interval();
     let mut out = std::io::stdout().lock();
     writeln!(out, "r_min {}", i.r_min)?;
     writeln!(out, "r_max {}", i.r_max)?;
@@ -493,7 +493,7 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
     };
     let (prepared, _) = read_and_prepare(&a.common)?;
     let (t, k, r) = (&prepared.triangulation, &prepared.complex, &prepared.radii);
-    let found = exact(t, k, r, prepared.interval, criterion, &mut |_| {}).ok();
+    let found = exact(t, k, r, prepared.interval(), criterion, &mut |_| {}).ok();
     let mut extra = vec![covering_alpha(k, r)];
     extra.extend(found.as_ref().map(|f| f.alpha));
     let values = spectrum::sample_values(r, a.samples, &extra);

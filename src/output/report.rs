@@ -39,7 +39,9 @@ pub struct SearchReport {
 pub struct Timings {
     pub read_s: f64,
     pub triangulate_s: f64,
+    /// The radii and the vertex stars.
     pub classify_s: f64,
+    /// The search and the extraction; the exact search computes the interval meanwhile.
     pub search_s: f64,
     pub write_s: f64,
     pub total_s: f64,
@@ -173,7 +175,7 @@ impl Report {
         let t = &prepared.triangulation;
         let found = &crown.found;
         let r = &found.report;
-        let i = prepared.interval;
+        let i = prepared.interval();
         Report {
             input: input.display().to_string(),
             points: t.vertex_of_point.len(),
