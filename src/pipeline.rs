@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 
-use crate::alpha_search::{self, Criterion, Found, LocalFound, LocalOptions, NoValidAlpha};
+use crate::alpha_search::{self, Criterion, Found, LocalFound, LocalOptions, NoValidAlpha, Start};
 use crate::boundary;
 use crate::classification::{Interval, Radii};
 use crate::output::Mesh;
@@ -44,7 +44,7 @@ pub struct Prepared {
     pub complex: Complex,
     pub radii: Radii,
     /// The interval, computed on first use ([`Prepared::interval`]): the exact search needs it
-    /// only for its error, so [`Prepared::crown`] computes it on another core meanwhile.
+    /// only for its error, so a run that asks for no report does not compute it.
     interval: OnceLock<Interval>,
     /// Seconds spent triangulating.
     pub triangulate_s: f64,
@@ -144,17 +144,8 @@ impl Prepared {
     ) -> Result<Crown, NoValidAlpha> {
         let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
         let found = match search {
-            Search::Exact => {
-                // The sweep is mostly sequential: the interval (which the report and the error
-                // name) takes the other cores meanwhile, and is ready when the scope ends.
-                let swept = rayon::in_place_scope(|scope| {
-                    scope.spawn(|_| {
-                        self.interval();
-                    });
-                    alpha_search::sweep(t, k, r, criterion, alpha_search::Start::Covering, progress)
-                });
-                swept.map_err(|steps| NoValidAlpha::new(self.interval(), criterion, steps))?
-            }
+            Search::Exact => alpha_search::sweep(t, k, r, criterion, Start::Covering, progress)
+                .map_err(|steps| NoValidAlpha::new(self.interval(), criterion, steps))?,
             Search::Bisect => alpha_search::bisect(t, k, r, self.interval(), criterion)?,
             Search::Fixed(alpha) => alpha_search::fixed(t, k, r, alpha, criterion),
         };

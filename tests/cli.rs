@@ -88,6 +88,7 @@ fn reconstruct_writes_mesh_report_and_boundary_points() {
         "read_s",
         "triangulate_s",
         "classify_s",
+        "interval_s",
         "search_s",
         "write_s",
         "total_s",

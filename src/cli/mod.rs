@@ -312,11 +312,13 @@ fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
         write_points(p, &mesh.vertices, &opts)?;
     }
     let write_s = start.elapsed().as_secs_f64();
+    let interval_s = interval_for_report(&prepared, a.report.is_some());
     let total_s = total.elapsed().as_secs_f64();
     let timings = Timings {
         read_s,
         triangulate_s: prepared.triangulate_s,
         classify_s: prepared.classify_s,
+        interval_s,
         search_s,
         write_s,
         total_s,
@@ -413,11 +415,13 @@ fn reconstruct_local(
         write_points(p, &mesh.vertices, &opts)?;
     }
     let write_s = start.elapsed().as_secs_f64();
+    let interval_s = interval_for_report(&prepared, a.report.is_some());
     let total_s = total.elapsed().as_secs_f64();
     let timings = Timings {
         read_s,
         triangulate_s: prepared.triangulate_s,
         classify_s: prepared.classify_s,
+        interval_s,
         search_s: local_s,
         write_s,
         total_s,
@@ -469,6 +473,16 @@ fn reconstruct_local(
         );
     }
     Ok(exit::code(exit::SUCCESS))
+}
+
+/// Seconds to compute the interval when a report (which names it) is wanted; nothing else in
+/// `reconstruct` needs it.
+fn interval_for_report(prepared: &Prepared, wanted: bool) -> f64 {
+    let start = Instant::now();
+    if wanted {
+        prepared.interval();
+    }
+    start.elapsed().as_secs_f64()
 }
 
 fn interval(a: InputArgs) -> Result<ExitCode> {

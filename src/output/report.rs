@@ -41,7 +41,9 @@ pub struct Timings {
     pub triangulate_s: f64,
     /// The radii and the vertex stars.
     pub classify_s: f64,
-    /// The search and the extraction; the exact search computes the interval meanwhile.
+    /// The interval `[A, B]`, which the exact search does not need: computed for the report.
+    pub interval_s: f64,
+    /// The search and the extraction.
     pub search_s: f64,
     pub write_s: f64,
     pub total_s: f64,
