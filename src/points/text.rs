@@ -8,6 +8,7 @@
 use std::path::Path;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::error::{quote, quote_bytes, LineProblem, ReadError};
 use super::validate::{coordinate_error, coordinate_problem};
@@ -28,9 +29,73 @@ use super::validate::{coordinate_error, coordinate_problem};
 ///   `1, 2, 3` and `1;2;3` and `1\t2\t3` all work, but `1,,3` has an empty field and is an error.
 pub(crate) fn parse_text(path: &Path, bytes: &[u8]) -> Result<Vec<DVec3>, ReadError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    // A typical line ("-113.1008529 -258.9327087 52.7421684\n") is 25 to 50 bytes.
-    let mut points = Vec::with_capacity(bytes.len() / 32);
-    let mut first_content_line = true;
+    let points = match parse_in_parallel(path, bytes) {
+        Some(points) => points,
+        None => {
+            // A typical line ("-113.1008529 -258.9327087 52.7421684\n") is 25 to 50 bytes.
+            let mut points = Vec::with_capacity(bytes.len() / 32);
+            parse_lines(path, bytes, true, &mut points)?;
+            points
+        }
+    };
+    if points.is_empty() {
+        return Err(ReadError::NoPoints {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(points)
+}
+
+/// From this many bytes, [`parse_text`] parses pieces of the file on all of rayon's threads.
+const PARALLEL_MIN_BYTES: usize = 1 << 20;
+/// The smallest piece of a file parsed by one task.
+const MIN_PIECE_BYTES: usize = 1 << 18;
+
+/// The points of a large file parsed in pieces that end at line ends, in parallel; `None` when
+/// the file is small or any piece has a problem (the caller then parses the file in one piece,
+/// which names the first problem with its line number and point index). The first piece holds
+/// the first content line, so only it may start with a header; were the file's first content
+/// line in a later piece, that piece would fail and the whole file be parsed in one piece.
+fn parse_in_parallel(path: &Path, bytes: &[u8]) -> Option<Vec<DVec3>> {
+    if bytes.len() < PARALLEL_MIN_BYTES {
+        return None;
+    }
+    let target = (bytes.len() / (4 * rayon::current_num_threads())).max(MIN_PIECE_BYTES);
+    let mut pieces = Vec::new();
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        let end = match rest
+            .get(target..)
+            .and_then(|tail| tail.iter().position(|&b| b == b'\n'))
+        {
+            Some(newline) => target + newline + 1,
+            None => rest.len(),
+        };
+        let (piece, tail) = rest.split_at(end);
+        pieces.push(piece);
+        rest = tail;
+    }
+    let parsed: Option<Vec<Vec<DVec3>>> = pieces
+        .par_iter()
+        .enumerate()
+        .map(|(k, piece)| {
+            let mut points = Vec::with_capacity(piece.len() / 32);
+            parse_lines(path, piece, k == 0, &mut points).ok()?;
+            Some(points)
+        })
+        .collect();
+    Some(parsed?.concat())
+}
+
+/// Parses `bytes` (whole lines) into `points`, under the rules of [`parse_text`];
+/// `first_content_line` says whether the first content line here is the file's (and so may be a
+/// header). Line numbers and point indices in errors count from the start of `bytes`.
+fn parse_lines(
+    path: &Path,
+    bytes: &[u8],
+    mut first_content_line: bool,
+    points: &mut Vec<DVec3>,
+) -> Result<(), ReadError> {
     for (index, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_number = index + 1;
         let line = std::str::from_utf8(raw).map_err(|e| ReadError::NotUtf8 {
@@ -72,12 +137,7 @@ pub(crate) fn parse_text(path: &Path, bytes: &[u8]) -> Result<Vec<DVec3>, ReadEr
         }
         points.push(point);
     }
-    if points.is_empty() {
-        return Err(ReadError::NoPoints {
-            path: path.to_path_buf(),
-        });
-    }
-    Ok(points)
+    Ok(())
 }
 
 /// Blanks inside a line (the line's ends are already trimmed).
@@ -246,6 +306,72 @@ mod tests {
                 p.to_array().map(f64::to_bits),
                 [want[0], want[1], want[2]].map(f64::to_bits)
             );
+        }
+    }
+
+    /// A file of `lines` data lines after a header and a comment, big enough to be parsed in
+    /// pieces; `bad` replaces the data line with that 0-based index.
+    fn big_file(lines: usize, bad: Option<(usize, &str)>) -> String {
+        let mut text = String::from("X Y Z\n# scanned\n");
+        for i in 0..lines {
+            match bad {
+                Some((at, line)) if at == i => text.push_str(line),
+                _ => text.push_str(&format!("{}.{:03} {} -{}.5\r", i % 997, i % 1000, i, i / 7)),
+            }
+            text.push('\n');
+            if i % 5000 == 0 {
+                text.push_str("\n  // a comment between pieces\n");
+            }
+        }
+        text
+    }
+
+    /// The same points whether a file is parsed in pieces or in one.
+    #[test]
+    fn pieces_give_the_points_of_one_piece() {
+        let text = big_file(120_000, None);
+        assert!(text.len() > 2 * PARALLEL_MIN_BYTES);
+        let pieces = parse_in_parallel(Path::new("big.xyz"), text.as_bytes()).unwrap();
+        let mut whole = Vec::new();
+        parse_lines(Path::new("big.xyz"), text.as_bytes(), true, &mut whole).unwrap();
+        assert_eq!(pieces.len(), 120_000);
+        assert_eq!(pieces, whole);
+        assert_eq!(parse(&text).unwrap(), whole);
+    }
+
+    /// A problem deep in a big file is named with its line and point counted from the file's
+    /// start, as in a small file; so is a header-like line far from the start.
+    #[test]
+    fn a_problem_in_a_later_piece_names_its_line_and_point() {
+        let extra_lines = |i: usize| 2 * (i / 5000 + 1); // the blank and comment lines before it
+        let i = 100_001;
+        let line = 2 + i + 1 + extra_lines(i);
+        let text = big_file(120_000, Some((i, "1 2 nan")));
+        // Parsed in pieces; the line is in the last sixth of the file, past the first piece (at
+        // most a quarter of the file, or MIN_PIECE_BYTES, which is less here).
+        assert!(text.len() > PARALLEL_MIN_BYTES && text.len() / 4 > MIN_PIECE_BYTES);
+        let err = parse(&text).unwrap_err();
+        match &err {
+            ReadError::NonFinite {
+                index, line: at, ..
+            } => {
+                assert_eq!(*index, i);
+                assert_eq!(*at, Some(line));
+            }
+            other => panic!("{other}"),
+        }
+        let err = parse(&big_file(120_000, Some((i, "x y z")))).unwrap_err();
+        match &err {
+            ReadError::BadLine {
+                line: at, problem, ..
+            } => {
+                assert_eq!(*at, line);
+                assert!(
+                    matches!(problem, LineProblem::HeaderAfterData { .. }),
+                    "{problem:?}"
+                );
+            }
+            other => panic!("{other}"),
         }
     }
 
