@@ -269,10 +269,10 @@ double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2
 // Takes `dt` (whose vertex infos are input indices) into `out` in canonical form and destroys it:
 // - vertex ids ascend with the first input index on the vertex (`point_of_vertex` is sorted);
 // - each cell's vertices are in `canonical_order`, its neighbours permuted with them;
-// - `out.cells` are sorted by that vertex tuple; `out.order[k]` is the CGAL id of cell k, whose
-//   neighbours (CGAL ids) are `out.neighbors[out.order[k]]`.
+// - the cells are to be sorted by that vertex tuple (a counting sort, prepared here).
 // None of this depends on the order in which CGAL created or iterates its cells. `export_into`
-// then writes the arrays in that order, renumbering the neighbours and computing the radii.
+// then sorts the cells into the Rust side's array and writes the rest in that order, renumbering
+// the neighbours and computing the radii.
 template <class Dt>
 void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std::uint32_t threads,
                        TriangulationExport& out) {
@@ -331,7 +331,8 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
   const std::size_t nv = out.point_of_vertex.size();
 
   // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
-  std::vector<std::array<Index, 4>> cells(nc);
+  out.num_cells_ = nc;
+  out.cells.resize(nc);
   out.neighbors.resize(nc);
   const auto take = [&](typename Dt::Cell_handle c) {
     std::array<Index, 4> v, nb;
@@ -340,7 +341,7 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
       nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
     }
     canonical_order(v, nb);
-    cells[c->info()] = v;
+    out.cells[c->info()] = v;
     out.neighbors[c->info()] = nb;
   };
   if (threads <= 1) {
@@ -355,62 +356,30 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
   }
   dt.reset();  // the largest structure by far: free it before the output arrays grow
 
-  // Cells sorted by vertex tuple: a counting sort on the smallest vertex over `parts` slices of
-  // the cells at once, then each bucket (six or seven cells on average) sorted on the other three.
-  // The sort moves the cells themselves, so every comparison reads adjacent memory.
+  // The canonical order is a sort by vertex tuple: a counting sort on the smallest vertex over
+  // `parts` slices of the cells at once (the counts here; `export_into` scatters the cells into
+  // the Rust side's array and sorts each bucket, six or seven cells on average, on the rest).
   const std::size_t parts = std::min<std::size_t>(std::max<std::uint32_t>(threads, 1), 8);
-  const std::size_t chunk = (nc + parts - 1) / parts;
-  const auto slice = [&](std::size_t p) {
-    return std::make_pair(std::min(nc, p * chunk), std::min(nc, (p + 1) * chunk));
-  };
-  std::vector<std::vector<Index>> next(parts, std::vector<Index>(nv, 0));
+  out.chunk = (nc + parts - 1) / parts;
+  out.next.assign(parts, std::vector<Index>(nv, 0));
   for_range(threads, parts, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
-      const auto [lo, hi] = slice(p);
-      for (std::size_t c = lo; c < hi; ++c) ++next[p][cells[c][0]];
+      const auto [lo, hi] = out.slice(p);
+      for (std::size_t c = lo; c < hi; ++c) ++out.next[p][out.cells[c][0]];
     }
   });
   // Each slice's counts become the places its cells take in each bucket.
-  std::vector<Index> start(nv + 1);
+  out.start.resize(nv + 1);
   Index place = 0;
   for (std::size_t v = 0; v < nv; ++v) {
-    start[v] = place;
-    for (auto& counts : next) {
+    out.start[v] = place;
+    for (auto& counts : out.next) {
       const Index size = counts[v];
       counts[v] = place;
       place += size;
     }
   }
-  start[nv] = place;
-  // A sorted record is the cell's other three vertices and its CGAL id; the bucket is the first.
-  std::vector<std::array<Index, 4>> sorted(nc);
-  for_range(threads, parts, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t p = begin; p < end; ++p) {
-      const auto [lo, hi] = slice(p);
-      for (std::size_t c = lo; c < hi; ++c) {
-        const std::array<Index, 4>& v = cells[c];
-        sorted[next[p][v[0]]++] = {v[1], v[2], v[3], static_cast<Index>(c)};
-      }
-    }
-  });
-  release(next);
-  release(cells);
-  // No two cells have the same vertices, so the CGAL id never decides.
-  out.order.resize(nc);
-  for_range(threads, nv, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t v = begin; v < end; ++v) {
-      const auto first = sorted.begin() + start[v], last = sorted.begin() + start[v + 1];
-      std::sort(first, last, [](const std::array<Index, 4>& a, const std::array<Index, 4>& b) {
-        return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
-      });
-      for (std::size_t k = start[v]; k < start[v + 1]; ++k) {
-        const std::array<Index, 4> r = sorted[k];
-        out.order[k] = r[3];
-        sorted[k] = {static_cast<Index>(v), r[0], r[1], r[2]};
-      }
-    }
-  });
-  out.cells = std::move(sorted);
+  out.start[nv] = place;
 }
 
 void require_3d(int dimension, std::size_t vertices) {
@@ -454,39 +423,68 @@ void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
                  rust::Slice<std::uint32_t> vertex_of_point,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
                  rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius) {
-  const std::size_t nc = t.order.size();
+  const std::size_t nc = t.num_cells_;
+  const std::size_t nv = t.point_of_vertex.size();
   if (vertex_of_point.size() != t.vertex_of_point.size() ||
-      xyz.size() != 3 * t.vertex_of_point.size() ||
-      point_of_vertex.size() != t.point_of_vertex.size() || cells.size() != 4 * nc ||
-      neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
+      xyz.size() != 3 * t.vertex_of_point.size() || point_of_vertex.size() != nv ||
+      cells.size() != 4 * nc || neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
     throw std::runtime_error("export_into: the output arrays do not have the triangulation's sizes");
   }
   std::copy(t.vertex_of_point.begin(), t.vertex_of_point.end(), vertex_of_point.begin());
   release(t.vertex_of_point);
 
+  // The counting sort's scatter, straight into the output: a record is the cell's other three
+  // vertices and its CGAL id (the bucket is the first vertex).
+  const auto sorted = reinterpret_cast<std::array<Index, 4>*>(cells.data());
+  for_range(t.threads, t.next.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      const auto [lo, hi] = t.slice(p);
+      for (std::size_t c = lo; c < hi; ++c) {
+        const std::array<Index, 4>& v = t.cells[c];
+        sorted[t.next[p][v[0]]++] = {v[1], v[2], v[3], static_cast<Index>(c)};
+      }
+    }
+  });
+  release(t.next);
+  release(t.cells);
+  // Each bucket sorted on adjacent memory; no two cells have the same vertices, so the CGAL id
+  // never decides. order[k] is the CGAL id of cell k.
+  std::vector<Index> order(nc);
+  for_range(t.threads, nv, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t v = begin; v < end; ++v) {
+      std::sort(sorted + t.start[v], sorted + t.start[v + 1],
+                [](const std::array<Index, 4>& a, const std::array<Index, 4>& b) {
+                  return std::tie(a[0], a[1], a[2]) < std::tie(b[0], b[1], b[2]);
+                });
+      for (std::size_t k = t.start[v]; k < t.start[v + 1]; ++k) {
+        const std::array<Index, 4> r = sorted[k];
+        order[k] = r[3];
+        sorted[k] = {static_cast<Index>(v), r[0], r[1], r[2]};
+      }
+    }
+  });
+  release(t.start);
+
   // The new id of CGAL's cell c is its place in `order` (distinct places: written in parallel).
   std::vector<Index> new_id(nc);
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) new_id[t.order[k]] = static_cast<Index>(k);
+    for (std::size_t k = begin; k < end; ++k) new_id[order[k]] = static_cast<Index>(k);
   });
   const auto point = [&](Index v) {
     const std::size_t i = 3 * static_cast<std::size_t>(t.point_of_vertex[v]);
     return Point(xyz[i], xyz[i + 1], xyz[i + 2]);
   };
-  // One gather in canonical order: vertices, radius, neighbours renumbered.
+  // In canonical order: the radius, the neighbours renumbered.
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
-      const std::array<Index, 4>& v = t.cells[k];
-      std::copy(v.begin(), v.end(), cells.begin() + 4 * k);
+      const std::array<Index, 4>& v = sorted[k];
       // From the canonical vertex order, so a radius never depends on the thread count.
       sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-      const std::array<Index, 4>& nb = t.neighbors[t.order[k]];
+      const std::array<Index, 4>& nb = t.neighbors[order[k]];
       for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
     }
   });
-  release(t.cells);
   release(t.neighbors);
-  release(t.order);
   std::copy(t.point_of_vertex.begin(), t.point_of_vertex.end(), point_of_vertex.begin());
   release(t.point_of_vertex);
 }

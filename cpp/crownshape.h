@@ -6,10 +6,12 @@
 // returning; failures are thrown as `std::exception`s, which cxx hands to Rust as `Err`.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "rust/cxx.h"
@@ -27,17 +29,25 @@ class TriangulationExport {
  public:
   std::int32_t dimension() const { return dimension_; }
   std::size_t num_vertices() const { return point_of_vertex.size(); }
-  std::size_t num_cells() const { return order.size(); }
+  std::size_t num_cells() const { return num_cells_; }
 
   std::int32_t dimension_ = 0;
+  std::size_t num_cells_ = 0;
   std::uint32_t threads = 1;  // for export_into's parallel loops
   std::vector<std::uint32_t> vertex_of_point, point_of_vertex;
-  // The cells in canonical (sorted) order, each one's vertices in canonical order.
-  std::vector<std::array<std::uint32_t, 4>> cells;
-  // order[k] is the CGAL id of cells[k].
-  std::vector<std::uint32_t> order;
-  // In CGAL's cell order: each cell's neighbours (CGAL ids), permuted with its vertices.
-  std::vector<std::array<std::uint32_t, 4>> neighbors;
+  // In CGAL's cell order: each cell's vertices in canonical order, and its neighbours (CGAL ids)
+  // permuted with them.
+  std::vector<std::array<std::uint32_t, 4>> cells, neighbors;
+  // The counting sort on each cell's first vertex, counted: bucket v starts at start[v]; the
+  // cells of slice p (`slice(p)`) go to next[p][v] on in bucket v.
+  std::size_t chunk = 0;
+  std::vector<std::uint32_t> start;
+  std::vector<std::vector<std::uint32_t>> next;
+
+  // The CGAL ids [begin, end) of slice p.
+  std::pair<std::size_t, std::size_t> slice(std::size_t p) const {
+    return {std::min(num_cells_, p * chunk), std::min(num_cells_, (p + 1) * chunk)};
+  }
 };
 
 // The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values), built by
