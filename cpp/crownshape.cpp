@@ -60,11 +60,9 @@ using Index = std::uint32_t;
 constexpr Index kNone = std::numeric_limits<Index>::max();
 
 // For `triangulate`: the vertex info first holds the input index (set by the range insertion), then
-// the vertex id; the cell info holds the cell's id in CGAL's iteration order, so no hashing is
-// needed to number neighbours.
+// the vertex id. Cells carry nothing extra: their ids come from where they lie (`CellRuns`).
 using Vb = CGAL::Triangulation_vertex_base_with_info_3<Index, K>;
-using Cb = CGAL::Triangulation_cell_base_with_info_3<Index, K,
-                                                     CGAL::Delaunay_triangulation_cell_base_3<K>>;
+using Cb = CGAL::Delaunay_triangulation_cell_base_3<K>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<Vb, Cb>>;
 
 // The same over TBB: a concurrent data structure and a grid of locks over the bounding box.
@@ -266,6 +264,97 @@ double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2
   return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
 }
 
+// Where CGAL's cells lie, noted by one walk of its container: runs of cells at consecutive
+// addresses (its blocks are arrays of cells; treegraph's 615,000 cells lie in under 800 runs),
+// finite or infinite. A finite cell's id is its place in the walk, so the id of the cell at an
+// address is its run's first id plus its offset in the run, found through a table of pages. So
+// the read-out needs no array of cell handles (8 bytes a cell, at the memory peak, while CGAL's
+// structure is alive) and the walk writes nothing into CGAL's cells. Built from the addresses the
+// walk meets, it is exact however CGAL lays its cells out (more runs only make it slower).
+template <class Cell>
+class CellRuns {
+ public:
+  // The next cell of the walk.
+  void add(const Cell* c, bool infinite) {
+    const auto a = reinterpret_cast<std::uintptr_t>(c);
+    if (!runs_.empty() && runs_.back().infinite == infinite &&
+        a == runs_.back().begin + runs_.back().count * sizeof(Cell)) {
+      ++runs_.back().count;
+    } else {
+      runs_.push_back(Run{a, infinite ? kNone : cells_, 0, infinite, c});
+      ++runs_.back().count;
+    }
+    if (!infinite) ++cells_;
+  }
+
+  // After the walk: the runs sorted by address for `id_of`, the finite ones in id order for
+  // `for_each`.
+  void finish() {
+    for (const Run& r : runs_) {
+      if (!r.infinite) finite_.push_back(r);
+    }
+    std::sort(runs_.begin(), runs_.end(),
+              [](const Run& x, const Run& y) { return x.begin < y.begin; });
+    if (runs_.empty()) return;
+    // A table over the span of the runs, in pages of 4 KiB (larger if the span is much larger
+    // than the cells): the first run ending after each page's start.
+    base_ = runs_.front().begin;
+    const std::uintptr_t span = end_of(runs_.back()) - base_;
+    while ((span >> page_bits_) > 2 * static_cast<std::size_t>(cells_) + 1024) ++page_bits_;
+    page_run_.resize((span >> page_bits_) + 1);
+    std::size_t r = 0;
+    for (std::size_t p = 0; p < page_run_.size(); ++p) {
+      const std::uintptr_t a = base_ + (static_cast<std::uintptr_t>(p) << page_bits_);
+      while (r + 1 < runs_.size() && end_of(runs_[r]) <= a) ++r;
+      page_run_[p] = static_cast<Index>(r);
+    }
+  }
+
+  std::size_t cells() const { return cells_; }
+
+  // The id of the cell at `c` (kNone for an infinite one); every cell of the walk has one.
+  Index id_of(const Cell* c) const {
+    const auto a = reinterpret_cast<std::uintptr_t>(c);
+    if (a >= base_ && ((a - base_) >> page_bits_) < page_run_.size()) {
+      std::size_t r = page_run_[(a - base_) >> page_bits_];
+      while (r < runs_.size() && end_of(runs_[r]) <= a) ++r;
+      if (r < runs_.size() && a >= runs_[r].begin) return id_in(runs_[r], a);
+    }
+    throw std::runtime_error("a neighbour that CGAL's walk did not meet");
+  }
+
+  // f(cell, id) for the finite cells with ids in [begin, end), in id order.
+  template <class F>
+  void for_each(std::size_t begin, std::size_t end, const F& f) const {
+    if (begin >= end) return;
+    auto r = std::upper_bound(finite_.begin(), finite_.end(), begin,
+                              [](std::size_t id, const Run& run) { return id < run.first; });
+    for (--r; begin < end; ++r) {
+      const std::size_t last = std::min<std::size_t>(end, r->first + r->count);
+      for (; begin < last; ++begin) f(r->start + (begin - r->first), begin);
+    }
+  }
+
+ private:
+  struct Run {
+    std::uintptr_t begin;  // the first cell's address
+    Index first;           // its id (kNone for infinite cells)
+    std::size_t count;
+    bool infinite;
+    const Cell* start;
+  };
+  static std::uintptr_t end_of(const Run& r) { return r.begin + r.count * sizeof(Cell); }
+  static Index id_in(const Run& r, std::uintptr_t a) {
+    return r.infinite ? kNone : r.first + static_cast<Index>((a - r.begin) / sizeof(Cell));
+  }
+
+  std::vector<Run> runs_, finite_;
+  Index cells_ = 0;
+  std::uintptr_t base_ = 0;
+  int page_bits_ = 12;
+  std::vector<Index> page_run_;
+};
+
 // Takes `dt` (whose vertex infos are input indices) into `out` in canonical form and destroys it:
 // - vertex ids ascend with the first input index on the vertex (`point_of_vertex` is sorted);
 // - each cell's vertices are in `canonical_order`, its neighbours permuted with them;
@@ -302,25 +391,18 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
     if (dimension < 3 || out.point_of_vertex.size() != dt->number_of_vertices()) return;
     for (auto v : dt->finite_vertex_handles()) v->info() = out.vertex_of_point[v->info()];
   };
-  // Cells: finite ones numbered in CGAL's order (their handles kept for a parallel read-out),
-  // infinite ones marked kNone, in one pass.
-  std::vector<typename Dt::Cell_handle> handles;
+  // Cells: numbered in CGAL's order by one read-only walk that notes where they lie.
+  CellRuns<typename Dt::Cell> runs;
   const auto number_cells = [&] {
-    handles.reserve(nc);
-    for (auto c : dt->all_cell_handles()) {
-      if (dt->is_infinite(c)) {
-        c->info() = kNone;
-        continue;
-      }
-      c->info() = static_cast<Index>(handles.size());
-      handles.push_back(c);
-    }
+    for (auto c : dt->all_cell_handles()) runs.add(&*c, dt->is_infinite(c));
+    runs.finish();
   };
   // The two passes touch different records; the cell pass is the long one.
   if (threads > 1 && dimension == 3) {
     run_with_threads(threads, [&] { tbb::parallel_invoke(number_vertices, number_cells); });
   } else {
     number_vertices();
+    if (dimension == 3) number_cells();
   }
   if (out.point_of_vertex.size() != dt->number_of_vertices()) {
     throw std::runtime_error("CGAL has " + std::to_string(dt->number_of_vertices()) +
@@ -328,32 +410,29 @@ void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std:
                              " distinct points");
   }
   if (dimension < 3) return;
+  if (runs.cells() != nc) {
+    throw std::runtime_error("CGAL's walk met " + std::to_string(runs.cells()) + " of " +
+                             std::to_string(nc) + " finite cells");
+  }
   const std::size_t nv = out.point_of_vertex.size();
 
-  // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids.
+  // Canonical vertex order of every cell, by CGAL's cell id; neighbours still in CGAL's ids. Each
+  // piece of ids reads its cells in memory order.
   out.num_cells_ = nc;
   out.cells.resize(nc);
   out.neighbors.resize(nc);
-  const auto take = [&](typename Dt::Cell_handle c) {
-    std::array<Index, 4> v, nb;
-    for (int i = 0; i < 4; ++i) {
-      v[i] = c->vertex(i)->info();
-      nb[i] = c->neighbor(i)->info();  // kNone for an infinite cell
-    }
-    canonical_order(v, nb);
-    out.cells[c->info()] = v;
-    out.neighbors[c->info()] = nb;
-  };
-  if (threads <= 1) {
-    Index id = 0;
-    for (auto c : dt->all_cell_handles()) c->info() = dt->is_infinite(c) ? kNone : id++;
-    for (auto c : dt->finite_cell_handles()) take(c);
-  } else {
-    for_range(threads, nc, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t k = begin; k < end; ++k) take(handles[k]);
+  for_range(threads, nc, [&](std::size_t begin, std::size_t end) {
+    runs.for_each(begin, end, [&](const typename Dt::Cell* c, std::size_t id) {
+      std::array<Index, 4> v, nb;
+      for (int i = 0; i < 4; ++i) {
+        v[i] = c->vertex(i)->info();
+        nb[i] = runs.id_of(&*c->neighbor(i));  // kNone for an infinite cell
+      }
+      canonical_order(v, nb);
+      out.cells[id] = v;
+      out.neighbors[id] = nb;
     });
-    release(handles);
-  }
+  });
   dt.reset();  // the largest structure by far: free it before the output arrays grow
 
   // The canonical order is a sort by vertex tuple: a counting sort on the smallest vertex over
