@@ -417,9 +417,9 @@ pub fn exact_from(
         .map_err(|steps| NoValidAlpha::new(interval, criterion, steps))
 }
 
-/// The sweep of [`exact_from`] without the interval, which only its error names (so a caller can
-/// compute the interval meanwhile): `Err` holds every full evaluation when no spectrum value
-/// meets `criterion`.
+/// The sweep of [`exact_from`] without the interval, which only its error names (so a caller
+/// that needs no interval never computes it): `Err` holds every full evaluation when no spectrum
+/// value meets `criterion`.
 pub fn sweep(
     t: &Triangulation,
     complex: &Complex,
