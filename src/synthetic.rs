@@ -1,6 +1,8 @@
 //! A seeded generator for reproducible synthetic clouds: tests, benchmarks and fuzz seeds use it
 //! instead of a `rand` dependency, so a failing case is named by its seed alone.
 
+use glam::DVec3;
+
 /// The splitmix64 generator (Steele, Lea and Flood): 64 bits of state, one multiply-xorshift
 /// finaliser per output. `SplitMix64(seed)` starts a stream.
 #[derive(Debug, Clone)]
@@ -24,6 +26,16 @@ impl SplitMix64 {
     /// Uniform in `[lo, hi)`.
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in the unit cube `[0, 1)^3` (x, then y, then z drawn).
+    pub fn unit_point(&mut self) -> DVec3 {
+        DVec3::new(self.unit(), self.unit(), self.unit())
+    }
+
+    /// `n` points uniform in the unit cube.
+    pub fn unit_cube(&mut self, n: usize) -> Vec<DVec3> {
+        (0..n).map(|_| self.unit_point()).collect()
     }
 
     /// Uniform in `0..n` (`0` when `n` is 0); the modulo bias is negligible for small `n`.

@@ -18,9 +18,7 @@ use glam::DVec3;
 
 fn uniform(seed: u64, n: usize, scale: f64) -> Vec<DVec3> {
     let mut rng = SplitMix64(seed);
-    (0..n)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale)
-        .collect()
+    (0..n).map(|_| rng.unit_point() * scale).collect()
 }
 
 /// Tight spherical clusters of very different sizes with empty space between them.
@@ -28,7 +26,7 @@ fn clustered(seed: u64, n: usize) -> Vec<DVec3> {
     let mut rng = SplitMix64(seed);
     let centres: Vec<(DVec3, f64)> = (0..12)
         .map(|k| {
-            let c = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 100.0;
+            let c = rng.unit_point() * 100.0;
             (c, 0.05 * 4f64.powi(k % 4))
         })
         .collect();

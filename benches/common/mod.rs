@@ -40,7 +40,5 @@ pub fn backends() -> Vec<Backend> {
 /// `n` seeded points uniform in a 10 m cube: the synthetic cloud every bench also runs on.
 pub fn uniform_cloud(n: usize) -> Vec<DVec3> {
     let mut rng = SplitMix64(1);
-    (0..n)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
-        .collect()
+    (0..n).map(|_| rng.unit_point() * 10.0).collect()
 }

@@ -661,9 +661,7 @@ mod tests {
     #[test]
     fn vertex_test_agrees_with_fans_on_random_sets() {
         let mut rng = SplitMix64(7);
-        let points: Vec<glam::DVec3> = (0..300)
-            .map(|_| glam::DVec3::new(rng.unit(), rng.unit(), rng.unit()))
-            .collect();
+        let points = rng.unit_cube(300);
         let t = RustTriangulator.triangulate(&points).unwrap();
         let k = Complex::new(&t);
         let mut scratch = FanScratch::default();

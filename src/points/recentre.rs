@@ -143,7 +143,7 @@ mod tests {
     fn cloud(rng: &mut SplitMix64, n: usize, offset: DVec3, extent: DVec3) -> Vec<DVec3> {
         (0..n)
             .map(|_| {
-                let u = DVec3::new(rng.unit(), rng.unit(), rng.unit());
+                let u = rng.unit_point();
                 let p = offset + u * extent;
                 (p * 100.0).round() / 100.0
             })

@@ -340,7 +340,7 @@ mod tests {
     use crate::triangulation::{check_invariants, NO_CELL};
 
     fn point(rng: &mut SplitMix64, scale: f64) -> DVec3 {
-        DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale
+        rng.unit_point() * scale
     }
 
     fn cloud(seed: u64, n: usize) -> Vec<DVec3> {

@@ -133,16 +133,13 @@ mod tests {
     use crate::synthetic::SplitMix64;
     use crate::triangulation::fixtures::two_tets;
     use crate::triangulation::{RustTriangulator, Triangulator};
-    use glam::DVec3;
 
     /// The pieces of work only split the filling: any number of them gives the same stars, each
     /// ascending, and every cell is in the star of each of its vertices.
     #[test]
     fn stars_are_the_same_in_any_number_of_parts() {
         let mut rng = SplitMix64(7);
-        let points: Vec<DVec3> = (0..400)
-            .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()))
-            .collect();
+        let points = rng.unit_cube(400);
         let t = RustTriangulator.triangulate(&points).unwrap();
         let one = Complex::in_parts(&t, 1);
         for (c, cell) in t.cells.iter().enumerate() {

@@ -508,9 +508,7 @@ mod tests {
                 (1e3, 3e5),
                 (0.25, 700.0),
             ][k % 5];
-            let cell = [(); 4].map(|()| {
-                DVec3::new(rng.unit(), rng.unit(), rng.unit()) * scale + DVec3::splat(offset)
-            });
+            let cell = [(); 4].map(|()| rng.unit_point() * scale + DVec3::splat(offset));
             if is_nearly_flat(cell) {
                 continue;
             }

@@ -170,9 +170,7 @@ mod tests {
     #[test]
     fn brio_is_a_permutation_with_sorted_rounds() {
         let mut rng = SplitMix64(3);
-        let points: Vec<DVec3> = (0..5000)
-            .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()))
-            .collect();
+        let points = rng.unit_cube(5000);
         let order = brio_order(&points);
         let mut seen = order.clone();
         seen.sort_unstable();

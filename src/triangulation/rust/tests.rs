@@ -19,9 +19,7 @@ fn valid(points: &[DVec3]) -> Triangulation {
 
 fn uniform(seed: u64, n: usize) -> Vec<DVec3> {
     let mut rng = SplitMix64(seed);
-    (0..n)
-        .map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 10.0)
-        .collect()
+    (0..n).map(|_| rng.unit_point() * 10.0).collect()
 }
 
 fn lattice(k: usize) -> Vec<DVec3> {
