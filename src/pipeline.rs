@@ -1,15 +1,15 @@
 //! The stages wired together: recentred points -> triangulation -> classification -> search ->
-//! boundary. The binary adds reading, writing and the command line around it.
+//! boundary, for callers that want the intermediate structures (the triangulation, the radii,
+//! the search's interior set). [`crate::reconstruct`] is the one call over it.
 
 use std::sync::OnceLock;
 use std::time::Instant;
 
 use glam::DVec3;
 
-use crate::alpha_search::{self, Criterion, Found, LocalFound, LocalOptions, NoValidAlpha, Start};
-use crate::boundary;
+use crate::alpha_search::{self, Criterion, Found, LocalOptions, LocalStats, NoValidAlpha, Start};
+use crate::boundary::{self, Mesh};
 use crate::classification::{Interval, Radii};
-use crate::output::Mesh;
 use crate::points::{recentre, Recentred};
 use crate::triangulation::{Backend, Complex, Triangulation, TriangulationError};
 
@@ -85,9 +85,9 @@ pub fn prepare_with(
     })
 }
 
-/// The crown at the chosen alpha.
+/// The boundary at the chosen alpha, over the input's indices.
 #[derive(Debug, Clone)]
-pub struct Crown {
+pub struct Extracted {
     /// The search's outcome (alpha, interior cells, manifold report, steps).
     pub found: Found,
     /// Input indices of the boundary points, ascending: the mesh's vertices.
@@ -106,25 +106,9 @@ pub struct Crown {
 #[derive(Debug, Clone)]
 pub struct LocalCrown {
     /// The crown; `crown.found.alpha` is `alpha0`.
-    pub crown: Crown,
-    /// The local method's outcome (its interior set is in `crown.found`).
-    pub local: LocalSummary,
-}
-
-/// What the local method did, without its interior set.
-#[derive(Debug, Clone)]
-pub struct LocalSummary {
-    pub alpha0: f64,
-    pub start_cells: usize,
-    pub added: usize,
-    pub removed: usize,
-    pub cavity_cells: usize,
-    pub carved: usize,
-    pub repairs: usize,
-    pub rounds: usize,
-    pub start_s: f64,
-    pub repair_s: f64,
-    pub check_s: f64,
+    pub crown: Extracted,
+    /// What the local method did (its interior set is in `crown.found`).
+    pub local: LocalStats,
 }
 
 impl Prepared {
@@ -141,7 +125,7 @@ impl Prepared {
         search: Search,
         criterion: Criterion,
         progress: alpha_search::Progress<'_>,
-    ) -> Result<Crown, NoValidAlpha> {
+    ) -> Result<Extracted, NoValidAlpha> {
         let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
         let found = match search {
             Search::Exact => alpha_search::sweep(t, k, r, criterion, Start::Covering, progress)
@@ -156,24 +140,12 @@ impl Prepared {
     /// where it is (see [`alpha_search::local`]).
     pub fn local(&self, options: LocalOptions) -> LocalCrown {
         let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
-        let l: LocalFound = alpha_search::local(t, k, r, &self.recentred.points, options);
-        let local = LocalSummary {
-            alpha0: l.alpha0,
-            start_cells: l.start_cells,
-            added: l.added,
-            removed: l.removed,
-            cavity_cells: l.cavity_cells,
-            carved: l.carved,
-            repairs: l.repairs,
-            rounds: l.rounds,
-            start_s: l.start_s,
-            repair_s: l.repair_s,
-            check_s: l.check_s,
-        };
+        let l = alpha_search::local(t, k, r, &self.recentred.points, options);
+        let local = l.stats;
         let valid = l.valid();
         let vertex_alpha = l.vertex_alpha;
         let found = Found {
-            alpha: l.alpha0,
+            alpha: local.alpha0,
             interior: l.interior,
             faces: l.faces,
             report: l.report,
@@ -197,13 +169,13 @@ impl Prepared {
     }
 
     /// The boundary mesh, volume and area of a search's classification.
-    pub fn extract(&self, found: Found) -> Crown {
+    pub fn extract(&self, found: Found) -> Extracted {
         let t = &self.triangulation;
         let points = &self.recentred.points;
         let volume = boundary::enclosed_volume(t, points, &found.faces);
         let area = boundary::area(t, points, &found.faces);
         let (vertex_points, faces) = boundary::compact(t, &found.faces);
-        Crown {
+        Extracted {
             found,
             vertex_points,
             faces,
@@ -214,7 +186,7 @@ impl Prepared {
     }
 
     /// The crown as a mesh in the input's own coordinates.
-    pub fn mesh(&self, crown: &Crown) -> Mesh {
+    pub fn mesh(&self, crown: &Extracted) -> Mesh {
         Mesh {
             vertices: crown
                 .vertex_points

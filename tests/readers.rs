@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crownshape::points::{read_points, recentre, Format, PointCloud};
+use crownshape::points::{read_points, recentre, Cloud, Format};
 use glam::DVec3;
 
 /// The scans folder, or `None` after a notice when it is missing (and not required).
@@ -31,7 +31,7 @@ fn data_dir() -> Option<PathBuf> {
 }
 
 /// Reads one scan, checks its point count and format, and prints the read time.
-fn read_scan(name: &str, count: usize, format: Format) -> Option<PointCloud> {
+fn read_scan(name: &str, count: usize, format: Format) -> Option<Cloud> {
     let path = data_dir()?.join(name);
     assert!(path.is_file(), "missing scan {}", path.display());
     let start = Instant::now();

@@ -11,7 +11,7 @@ use crownshape::alpha_search::Criterion;
 use crownshape::output::{encode_mesh, MeshFormat, WriteOptions};
 use crownshape::pipeline::{prepare_with, Search};
 use crownshape::points::{
-    read_points_from, Format, PointCloud, ReadError, MAX_COORDINATE, MIN_COORDINATE,
+    read_points_from, Cloud, Format, ReadError, MAX_COORDINATE, MIN_COORDINATE,
 };
 use crownshape::triangulation::{check_invariants, Backend};
 
@@ -23,7 +23,7 @@ pub fn init() {
 
 /// What every reader promises: an error names the file; a cloud is non-empty, every coordinate
 /// finite and in range, at least four distinct points.
-pub fn check_read(name: &Path, result: &Result<PointCloud, ReadError>) {
+pub fn check_read(name: &Path, result: &Result<Cloud, ReadError>) {
     match result {
         Err(e) => {
             assert_eq!(e.path(), name, "{e}");
@@ -60,7 +60,7 @@ fn bits(points: &[glam::DVec3]) -> Vec<[u64; 3]> {
 
 /// `read_text`: any bytes read as a text file; a cloud written back as text reads back bit for
 /// bit.
-pub fn read_text(data: &[u8]) -> Result<PointCloud, ReadError> {
+pub fn read_text(data: &[u8]) -> Result<Cloud, ReadError> {
     let name = Path::new("fuzz.xyz");
     let result = read_points_from(data, Format::Text, name);
     check_read(name, &result);
@@ -77,7 +77,7 @@ pub fn read_text(data: &[u8]) -> Result<PointCloud, ReadError> {
 }
 
 /// `read_ply`: any bytes read as a PLY file.
-pub fn read_ply(data: &[u8]) -> Result<PointCloud, ReadError> {
+pub fn read_ply(data: &[u8]) -> Result<Cloud, ReadError> {
     let name = Path::new("fuzz.ply");
     let result = read_points_from(data, Format::Ply, name);
     check_read(name, &result);
@@ -89,7 +89,7 @@ pub fn read_ply(data: &[u8]) -> Result<PointCloud, ReadError> {
 
 /// `read_las`: the first byte picks the extension (`.las` or `.laz`; the header decides the
 /// compression either way), the rest is the file.
-pub fn read_las(data: &[u8]) -> Option<Result<PointCloud, ReadError>> {
+pub fn read_las(data: &[u8]) -> Option<Result<Cloud, ReadError>> {
     let (&mode, bytes) = data.split_first()?;
     let (format, name) = if mode % 2 == 0 {
         (Format::Las, Path::new("fuzz.las"))

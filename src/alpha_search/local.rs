@@ -47,6 +47,23 @@ pub enum Alpha0 {
 }
 
 impl Alpha0 {
+    /// The rule in words, as the report's `alpha0_rule` names it.
+    pub fn describe(&self) -> String {
+        match *self {
+            Alpha0::Given(r) => format!("given {r}"),
+            Alpha0::SpacingMultiple(m) => format!("{m} x median nearest-neighbour spacing"),
+            Alpha0::Quantile(q) => format!("{q} quantile of the cell radii"),
+            Alpha0::Coverage(q) => format!("radius covering a share {q} of the points"),
+            Alpha0::Auto {
+                spacing_multiple,
+                coverage,
+            } => format!(
+                "max({spacing_multiple} x median nearest-neighbour spacing, radius covering a \
+                 share {coverage} of the points)"
+            ),
+        }
+    }
+
     /// The default rule; see `docs/LOCAL_ALPHA.md` for the measurements behind it.
     pub const DEFAULT: Alpha0 = Alpha0::Auto {
         spacing_multiple: DEFAULT_SPACING_MULTIPLE,
@@ -165,22 +182,24 @@ impl Default for LocalOptions {
     }
 }
 
-/// The outcome of the local method.
-#[derive(Debug, Clone)]
-pub struct LocalFound {
+/// What the local method did: its base radius, its counts and its times. Serialised with the
+/// report's key names (`cells_added`, `cells_removed`, `cells_carved`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LocalStats {
     /// The base radius.
     pub alpha0: f64,
-    /// Interior flags of the result.
-    pub interior: Vec<bool>,
     /// Cells interior at `alpha0`.
     pub start_cells: usize,
     /// Cells the repair made interior (and kept).
+    #[serde(rename = "cells_added")]
     pub added: usize,
     /// Cells the repair made interior and the shrink took out again.
+    #[serde(rename = "cells_removed")]
     pub removed: usize,
     /// Exterior cells filled because they were cut off from the outside.
     pub cavity_cells: usize,
     /// Start cells taken out before the repair ([`LocalOptions::carve`]).
+    #[serde(rename = "cells_carved")]
     pub carved: usize,
     /// Defective vertices repaired (queue entries that led to an added cell).
     pub repairs: usize,
@@ -193,6 +212,15 @@ pub struct LocalFound {
     pub repair_s: f64,
     /// Seconds spent on the full manifold test of the result.
     pub check_s: f64,
+}
+
+/// The outcome of the local method.
+#[derive(Debug, Clone)]
+pub struct LocalFound {
+    /// What the method did.
+    pub stats: LocalStats,
+    /// Interior flags of the result.
+    pub interior: Vec<bool>,
     /// The local alpha of every vertex: `alpha0`, or the largest circumradius of a cell the
     /// repair added (and kept) around it.
     pub vertex_alpha: Vec<f64>,
@@ -603,21 +631,23 @@ pub fn local(
         }
     }
     LocalFound {
-        alpha0,
+        stats: LocalStats {
+            alpha0,
+            start_cells,
+            added,
+            removed,
+            cavity_cells,
+            carved,
+            repairs: repair.repairs,
+            rounds,
+            start_s,
+            repair_s,
+            check_s,
+        },
         interior,
-        start_cells,
-        added,
-        removed,
-        cavity_cells,
-        carved,
-        repairs: repair.repairs,
-        rounds,
         vertex_alpha,
         report,
         faces,
-        start_s,
-        repair_s,
-        check_s,
     }
 }
 

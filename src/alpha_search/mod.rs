@@ -14,11 +14,11 @@ use serde::Serialize;
 pub mod local;
 pub mod spectrum;
 
-pub use local::{local, Alpha0, LocalFound, LocalOptions};
+pub use local::{local, Alpha0, LocalFound, LocalOptions, LocalStats};
 
 use crate::classification::{Interval, Radii};
 use crate::manifold::local::boundary_disk_at;
-use crate::manifold::{self, ManifoldReport};
+use crate::manifold::{self, ManifoldCounts, ManifoldReport};
 use rayon::prelude::*;
 
 use crate::triangulation::{Complex, Triangulation};
@@ -46,16 +46,14 @@ impl Criterion {
     }
 }
 
-/// One evaluated alpha.
+/// One evaluated alpha: its verdict and the manifold test's counts (serialised flat beside
+/// `alpha` and `valid`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Step {
     pub alpha: f64,
     pub valid: bool,
-    pub open_edges: usize,
-    pub nonmanifold_edges: usize,
-    pub nonmanifold_vertices: usize,
-    pub uncovered_points: usize,
-    pub components: usize,
+    #[serde(flatten)]
+    pub counts: ManifoldCounts,
 }
 
 impl Step {
@@ -63,11 +61,7 @@ impl Step {
         Step {
             alpha,
             valid,
-            open_edges: r.open_edges,
-            nonmanifold_edges: r.nonmanifold_edges,
-            nonmanifold_vertices: r.nonmanifold_vertices,
-            uncovered_points: r.uncovered_points,
-            components: r.components,
+            counts: r.counts,
         }
     }
 }
@@ -546,7 +540,7 @@ mod tests {
         assert!(
             e.steps
                 .iter()
-                .all(|s| !s.valid && s.nonmanifold_vertices == 1),
+                .all(|s| !s.valid && s.counts.nonmanifold_vertices == 1),
             "{e:?}"
         );
         let b = bisect(&t, &k, &radii, interval(), Criterion::default()).unwrap_err();

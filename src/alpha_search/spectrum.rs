@@ -6,24 +6,19 @@ use serde::Serialize;
 
 use super::Criterion;
 use crate::classification::Radii;
-use crate::manifold;
+use crate::manifold::{self, ManifoldCounts};
 use crate::triangulation::{Complex, Triangulation};
 
-/// One sampled spectrum value.
+/// One sampled spectrum value: its verdict, the interior cells and their volume, and the
+/// manifold test's counts (serialised flat).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SpectrumRow {
     pub alpha: f64,
     pub valid: bool,
     pub interior_cells: usize,
-    pub faces: usize,
-    pub boundary_points: usize,
-    pub open_edges: usize,
-    pub nonmanifold_edges: usize,
-    pub nonmanifold_vertices: usize,
-    pub uncovered_points: usize,
-    pub components: usize,
-    pub genus: Option<i64>,
     pub volume: f64,
+    #[serde(flatten)]
+    pub counts: ManifoldCounts,
 }
 
 /// The spectrum values to sample: about `samples` values evenly spaced in `log(alpha)` between
@@ -83,15 +78,8 @@ pub fn curve(
             alpha,
             valid: criterion.accepts(&r),
             interior_cells,
-            faces: r.faces,
-            boundary_points: r.vertices,
-            open_edges: r.open_edges,
-            nonmanifold_edges: r.nonmanifold_edges,
-            nonmanifold_vertices: r.nonmanifold_vertices,
-            uncovered_points: r.uncovered_points,
-            components: r.components,
-            genus: r.genus,
             volume,
+            counts: r.counts,
         });
         progress((k + 1) as f64 / values.len() as f64);
     }
@@ -105,19 +93,20 @@ nonmanifold_edges,nonmanifold_vertices,uncovered_points,components,genus,volume"
 impl SpectrumRow {
     /// The row as a CSV line (no newline); an undefined genus is empty.
     pub fn csv(&self) -> String {
+        let c = &self.counts;
         format!(
             "{},{},{},{},{},{},{},{},{},{},{},{}",
             self.alpha,
             self.valid,
             self.interior_cells,
-            self.faces,
-            self.boundary_points,
-            self.open_edges,
-            self.nonmanifold_edges,
-            self.nonmanifold_vertices,
-            self.uncovered_points,
-            self.components,
-            self.genus.map_or_else(String::new, |g| g.to_string()),
+            c.faces,
+            c.vertices,
+            c.open_edges,
+            c.nonmanifold_edges,
+            c.nonmanifold_vertices,
+            c.uncovered_points,
+            c.components,
+            c.genus.map_or_else(String::new, |g| g.to_string()),
             self.volume
         )
     }
@@ -153,13 +142,15 @@ mod tests {
             &mut |_| {},
         );
         assert_eq!(rows.len(), 2);
-        assert!(!rows[0].valid && rows[0].uncovered_points == 1 && rows[0].faces == 4);
-        assert!(rows[1].valid && rows[1].faces == 6 && rows[1].components == 1);
+        assert!(
+            !rows[0].valid && rows[0].counts.uncovered_points == 1 && rows[0].counts.faces == 4
+        );
+        assert!(rows[1].valid && rows[1].counts.faces == 6 && rows[1].counts.components == 1);
         assert!(rows[1].volume > rows[0].volume);
         for (row, &alpha) in rows.iter().zip(&values) {
             let f = super::super::fixed(&t, &k, &radii, alpha, Criterion::default());
             assert_eq!(row.valid, f.valid);
-            assert_eq!(row.faces, f.report.faces);
+            assert_eq!(row.counts.faces, f.report.faces);
         }
         assert_eq!(
             rows[1].csv().split(',').count(),

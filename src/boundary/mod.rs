@@ -111,6 +111,19 @@ pub fn compact(t: &Triangulation, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]
     (used, out)
 }
 
+/// A triangle mesh: the crown's boundary as written ([`crate::output::write_mesh`]) and read
+/// back ([`crate::output::read_mesh`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions in the original (input) coordinates, not recentred ones.
+    pub vertices: Vec<DVec3>,
+    /// Triangles as indices into `vertices`, counter-clockwise seen from outside.
+    pub faces: Vec<[u32; 3]>,
+    /// Optional value per face, written as the PLY face property `alpha` (`double`); one per face
+    /// when present. OBJ and OFF cannot carry it and leave it out.
+    pub face_alpha: Option<Vec<f64>>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

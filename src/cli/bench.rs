@@ -7,13 +7,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use crownshape::alpha_search::{Criterion, LocalOptions};
-use crownshape::output::{write_mesh, WriteOptions};
-use crownshape::pipeline::{prepare_with, Search};
+use crownshape::alpha_search::LocalOptions;
+use crownshape::pipeline::prepare_with;
 use crownshape::points::{read_points, recentre};
 use crownshape::triangulation::{
     bench_cgal_alpha_shape, bench_cgal_delaunay, default_threads, Backend,
 };
+use crownshape::Params;
 
 use super::args::{BenchArgs, BenchPart};
 
@@ -45,14 +45,18 @@ fn end_to_end(input: &Path, output: &Path, backend: Backend, threads: usize) -> 
         .num_threads(threads)
         .build()
         .context("cannot start the thread pool")?;
+    // What `reconstruct` does without --report: the facade, no interval.
+    let params = Params {
+        backend,
+        threads,
+        report: false,
+        ..Params::default()
+    };
     pool.install(|| {
         let start = Instant::now();
-        let cloud = read_points(input)?;
-        let prepared = prepare_with(&cloud.points, backend, threads)?;
-        drop(cloud);
-        let crown = prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})?;
-        let mesh = prepared.mesh(&crown);
-        write_mesh(output, &mesh, &WriteOptions::default())?;
+        let cloud = crownshape::read_points(input)?;
+        let crown = crownshape::reconstruct_cloud(cloud, &params)?;
+        crown.write(output)?;
         Ok(start.elapsed().as_secs_f64())
     })
 }
@@ -96,7 +100,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let n = cloud.points.len();
             // The CGAL backend's estimate, the larger one, covers every part of the bench.
             limits
-                .check(n as u64, super::held_file_bytes(file), Backend::Cgal)
+                .check(n as u64, cloud.held_bytes, Backend::Cgal)
                 .with_context(|| format!("cannot triangulate {}", file.display()))?;
             let points = recentre(&cloud.points).points;
             drop(cloud);

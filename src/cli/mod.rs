@@ -5,33 +5,26 @@ mod args;
 mod bench;
 pub mod exit;
 mod progress;
+mod reconstruct;
 mod signals;
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 
-use crownshape::alpha_search::{
-    covering_alpha, exact, spectrum, Alpha0, Criterion, LocalOptions, NoValidAlpha,
-};
+use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
 use crownshape::limits::{available_memory, Limits, ResourceError};
-use crownshape::output::{
-    check_target, same_file, write_atomically, write_mesh, write_points, MeshFormat, PointFormat,
-    Report, Timings, WriteError, WriteOptions,
-};
-use crownshape::pipeline::{prepare_with, Prepared, Search};
-use crownshape::points::{quiet_parser_panics, read_points, Format, ReadError};
+use crownshape::output::{check_target, same_file, write_atomically, WriteError};
+use crownshape::pipeline::{prepare_with, Prepared};
+use crownshape::points::{quiet_parser_panics, read_points, Cloud, ReadError};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
-use args::{
-    BackendArg, Cli, Command, InputArgs, LimitArgs, MethodArg, ReconstructArgs, SearchArg,
-    SpectrumArgs, TriangulateArgs,
-};
-use progress::{note, Stage};
+use args::{BackendArg, Cli, Command, InputArgs, LimitArgs, SpectrumArgs, TriangulateArgs};
+use progress::{note, Indicator};
 
 /// A mistake in the arguments, found before any work.
 #[derive(Debug, thiserror::Error)]
@@ -71,7 +64,7 @@ pub fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::Reconstruct(a) => reconstruct(a),
+        Command::Reconstruct(a) => reconstruct::run(a),
         Command::Interval(a) => interval(a),
         Command::Triangulate(a) => triangulate(a),
         Command::Spectrum(a) => spectrum(a),
@@ -85,6 +78,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
 /// The documented exit code for an error chain.
 pub fn exit_code_for(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
+        if let Some(e) = cause.downcast_ref::<crownshape::Error>() {
+            return match e {
+                crownshape::Error::NoValidAlpha(_) => exit::NO_VALID_ALPHA,
+                e if e.is_bad_input() => exit::BAD_INPUT,
+                // Limits, the backend, and variants a newer library adds.
+                _ => exit::INTERNAL,
+            };
+        }
         if cause.is::<NoValidAlpha>() {
             return exit::NO_VALID_ALPHA;
         }
@@ -118,13 +119,6 @@ fn backend(b: BackendArg) -> Backend {
     }
 }
 
-fn backend_name(b: BackendArg) -> &'static str {
-    match b {
-        BackendArg::Cgal => "cgal",
-        BackendArg::Rust => "rust",
-    }
-}
-
 /// The limits the arguments ask for: `0` is no limit; without `--max-memory`, the memory
 /// available now.
 pub fn limits(a: &LimitArgs) -> Limits {
@@ -140,48 +134,58 @@ pub fn limits(a: &LimitArgs) -> Limits {
     }
 }
 
-/// The bytes of `input` its reader holds in memory while parsing: the whole file for text and
-/// PLY, nothing beyond the points for LAS/LAZ (read in batches).
-fn held_file_bytes(input: &Path) -> u64 {
-    match Format::from_path(input) {
-        Some(Format::Text | Format::Ply) => std::fs::metadata(input).map_or(0, |m| m.len()),
-        _ => 0,
-    }
+/// A library error with the context the command line gives it: which input could not be
+/// triangulated or has no crown (read errors name their file themselves).
+fn in_context(e: crownshape::Error, input: &Path) -> anyhow::Error {
+    let what = match &e {
+        crownshape::Error::Limit(_) | crownshape::Error::Triangulation(_) => "cannot triangulate",
+        crownshape::Error::NoValidAlpha(_) => "no crown for",
+        _ => return anyhow::Error::new(e),
+    };
+    anyhow::Error::new(e).context(format!("{what} {}", input.display()))
 }
 
-/// Refuse a cloud over the limits, before it is triangulated.
-fn check_limits(limits: &Limits, input: &Path, points: usize, b: BackendArg) -> Result<()> {
-    limits
-        .check(points as u64, held_file_bytes(input), backend(b))
-        .with_context(|| format!("cannot triangulate {}", input.display()))
-}
-
-/// Read and triangulate, with spinners; returns the prepared cloud and the read time.
-fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
+/// Read the input with a spinner, after the file-size limit; returns the cloud and the read
+/// time. Sets the thread pool and `--verbose` for the whole run.
+fn read_cloud(common: &InputArgs) -> Result<(Cloud, f64)> {
     progress::set_verbose(common.verbose);
     // The global pool can be set once; a second call (tests in one process) keeps the first.
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(common.threads)
         .build_global();
-    let limits = limits(&common.limits);
-    limits
+    limits(&common.limits)
         .check_file(&common.input)
         .with_context(|| format!("cannot read {}", common.input.display()))?;
     let start = Instant::now();
-    let stage = Stage::spinner(common.quiet, &format!("reading {}", common.input.display()));
+    let indicator =
+        Indicator::spinner(common.quiet, &format!("reading {}", common.input.display()));
     let cloud = read_points(&common.input);
-    stage.finish();
-    let cloud = cloud?;
-    let read_s = start.elapsed().as_secs_f64();
-    check_limits(&limits, &common.input, cloud.points.len(), common.backend)?;
-    let stage = Stage::spinner(
-        common.quiet,
-        &format!("triangulating {} points", cloud.points.len()),
-    );
-    let prepared = prepare_with(&cloud.points, backend(common.backend), common.threads);
-    stage.finish();
-    let prepared =
-        prepared.with_context(|| format!("cannot triangulate {}", common.input.display()))?;
+    indicator.finish();
+    Ok((cloud?, start.elapsed().as_secs_f64()))
+}
+
+/// Read and triangulate (the commands that look at the triangulation itself); returns the
+/// prepared cloud and the read time.
+fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
+    let (cloud, read_s) = read_cloud(common)?;
+    let limits = limits(&common.limits);
+    let prepared = limits
+        .check(
+            cloud.points.len() as u64,
+            cloud.held_bytes,
+            backend(common.backend),
+        )
+        .map_err(crownshape::Error::from)
+        .and_then(|()| {
+            let indicator = Indicator::spinner(
+                common.quiet,
+                &format!("triangulating {} points", cloud.points.len()),
+            );
+            let prepared = prepare_with(&cloud.points, backend(common.backend), common.threads);
+            indicator.finish();
+            Ok(prepared?)
+        })
+        .map_err(|e| in_context(e, &common.input))?;
     Ok((prepared, read_s))
 }
 
@@ -193,296 +197,6 @@ fn refuse_input(input: &Path, target: &Path, what: &str) -> Result<()> {
         )));
     }
     Ok(())
-}
-
-fn default_output(input: &Path) -> PathBuf {
-    let stem = input
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "crown".to_string());
-    PathBuf::from(format!("{stem}.crown.ply"))
-}
-
-fn reconstruct(a: ReconstructArgs) -> Result<ExitCode> {
-    let total = Instant::now();
-    let input = a.common.input.clone();
-    let output = a.output.clone().unwrap_or_else(|| default_output(&input));
-    refuse_input(&input, &output, "output mesh")?;
-    check_target(&output)?;
-    let format = MeshFormat::from_path(&output)?;
-    if a.ascii && format != MeshFormat::Ply {
-        bail!(UsageError(format!(
-            "--ascii applies to PLY output only, not {}",
-            output.display()
-        )));
-    }
-    if let Some(p) = &a.report {
-        refuse_input(&input, p, "report")?;
-        check_target(p)?;
-    }
-    if let Some(p) = &a.boundary_points {
-        refuse_input(&input, p, "boundary points file")?;
-        PointFormat::from_path(p)?;
-        check_target(p)?;
-    }
-    let search = match (a.alpha, a.search) {
-        (Some(alpha), _) if !(alpha.is_finite() && alpha > 0.0) => {
-            bail!(UsageError(format!(
-                "--alpha must be a positive finite radius, not {alpha}"
-            )))
-        }
-        (Some(alpha), _) => Search::Fixed(alpha),
-        (None, SearchArg::Exact) => Search::Exact,
-        (None, SearchArg::Bisect) => Search::Bisect,
-    };
-    let criterion = Criterion {
-        single_component: a.single_component,
-    };
-    let local = match a.method {
-        MethodArg::Global => {
-            for (given, name) in [
-                (a.alpha0.is_some(), "--alpha0"),
-                (a.keep_cavities, "--keep-cavities"),
-                (a.no_shrink, "--no-shrink"),
-                (a.carve, "--carve"),
-            ] {
-                if given {
-                    bail!(UsageError(format!("{name} applies to --method local")));
-                }
-            }
-            None
-        }
-        MethodArg::Local => {
-            for (given, name) in [
-                (a.alpha.is_some(), "--alpha"),
-                (a.search != SearchArg::Exact, "--search"),
-                (a.single_component, "--single-component"),
-            ] {
-                if given {
-                    bail!(UsageError(format!("{name} applies to --method global")));
-                }
-            }
-            let alpha0 = match a.alpha0 {
-                Some(r) if !(r.is_finite() && r > 0.0) => bail!(UsageError(format!(
-                    "--alpha0 must be a positive finite radius, not {r}"
-                ))),
-                Some(r) => Alpha0::Given(r),
-                None => Alpha0::DEFAULT,
-            };
-            Some(LocalOptions {
-                alpha0,
-                keep_cavities: a.keep_cavities,
-                shrink: !a.no_shrink,
-                carve: a.carve,
-                ..LocalOptions::default()
-            })
-        }
-    };
-
-    let (prepared, read_s) = read_and_prepare(&a.common)?;
-    if let Some(options) = local {
-        return reconstruct_local(&a, &output, prepared, read_s, options, total);
-    }
-    let start = Instant::now();
-    let stage = Stage::bar(a.common.quiet, &format!("{} alpha search", search.name()));
-    let crown = prepared.crown(search, criterion, &mut |f| stage.set_fraction(f));
-    stage.finish();
-    let crown = crown.with_context(|| format!("no crown for {}", input.display()))?;
-    let search_s = start.elapsed().as_secs_f64();
-    if !crown.found.valid {
-        let r = &crown.found.report;
-        eprintln!(
-            "crownshape: warning: at alpha {} the boundary is not a valid crown: {} non-manifold \
-             edges, {} non-manifold vertices, {} uncovered points, {} components; writing it anyway",
-            crown.found.alpha,
-            r.nonmanifold_edges,
-            r.nonmanifold_vertices,
-            r.uncovered_points,
-            r.components
-        );
-    }
-
-    let start = Instant::now();
-    let mesh = prepared.mesh(&crown);
-    let opts = WriteOptions { ascii: a.ascii };
-    note(a.common.quiet, &format!("writing {}", output.display()));
-    write_mesh(&output, &mesh, &opts)?;
-    if let Some(p) = &a.boundary_points {
-        note(a.common.quiet, &format!("writing {}", p.display()));
-        write_points(p, &mesh.vertices, &opts)?;
-    }
-    let write_s = start.elapsed().as_secs_f64();
-    let interval_s = interval_for_report(&prepared, a.report.is_some());
-    let total_s = total.elapsed().as_secs_f64();
-    let timings = Timings {
-        read_s,
-        triangulate_s: prepared.triangulate_s,
-        classify_s: prepared.classify_s,
-        interval_s,
-        search_s,
-        write_s,
-        total_s,
-    };
-    if let Some(p) = &a.report {
-        let report = Report::new(
-            &input,
-            backend_name(a.common.backend),
-            &prepared,
-            &crown,
-            search.name(),
-            criterion.name(),
-            timings,
-        );
-        report.write(p)?;
-    }
-    if !a.common.quiet {
-        eprintln!(
-            "crownshape: {}: {} points, alpha {:.6}, {} points on boundary, {} faces, volume {:.4}, \
-             area {:.4}, genus {}, {:.2} s -> {}",
-            input.display(),
-            prepared.triangulation.vertex_of_point.len(),
-            crown.found.alpha,
-            crown.vertex_points.len(),
-            crown.faces.len(),
-            crown.volume,
-            crown.area,
-            crown
-                .found
-                .report
-                .genus
-                .map_or_else(|| "-".to_string(), |g| g.to_string()),
-            total_s,
-            output.display()
-        );
-    }
-    Ok(exit::code(exit::SUCCESS))
-}
-
-fn alpha0_rule(rule: Alpha0) -> String {
-    match rule {
-        Alpha0::Given(r) => format!("given {r}"),
-        Alpha0::SpacingMultiple(m) => format!("{m} x median nearest-neighbour spacing"),
-        Alpha0::Quantile(q) => format!("{q} quantile of the cell radii"),
-        Alpha0::Coverage(q) => format!("radius covering a share {q} of the points"),
-        Alpha0::Auto {
-            spacing_multiple,
-            coverage,
-        } => format!(
-            "max({spacing_multiple} x median nearest-neighbour spacing, radius covering a share \
-             {coverage} of the points)"
-        ),
-    }
-}
-
-fn reconstruct_local(
-    a: &ReconstructArgs,
-    output: &Path,
-    prepared: Prepared,
-    read_s: f64,
-    options: LocalOptions,
-    total: Instant,
-) -> Result<ExitCode> {
-    let input = &a.common.input;
-    let start = Instant::now();
-    let stage = Stage::spinner(a.common.quiet, "local alpha repair");
-    let local = prepared.local(options);
-    stage.finish();
-    let local_s = start.elapsed().as_secs_f64();
-    let stage = Stage::spinner(a.common.quiet, "global alpha, for comparison");
-    let global = prepared
-        .crown(Search::Exact, Criterion::default(), &mut |_| {})
-        .ok();
-    stage.finish();
-    let crown = &local.crown;
-    if !crown.found.valid {
-        // The repair ends at the convex hull at worst, which is valid: this is a bug.
-        let r = &crown.found.report;
-        bail!(
-            "the local method left {} non-manifold edges, {} non-manifold vertices and {} \
-             uncovered points in {}",
-            r.nonmanifold_edges,
-            r.nonmanifold_vertices,
-            r.uncovered_points,
-            input.display()
-        );
-    }
-
-    let start = Instant::now();
-    let mesh = prepared.mesh(crown);
-    let opts = WriteOptions { ascii: a.ascii };
-    write_mesh(output, &mesh, &opts)?;
-    if let Some(p) = &a.boundary_points {
-        write_points(p, &mesh.vertices, &opts)?;
-    }
-    let write_s = start.elapsed().as_secs_f64();
-    let interval_s = interval_for_report(&prepared, a.report.is_some());
-    let total_s = total.elapsed().as_secs_f64();
-    let timings = Timings {
-        read_s,
-        triangulate_s: prepared.triangulate_s,
-        classify_s: prepared.classify_s,
-        interval_s,
-        search_s: local_s,
-        write_s,
-        total_s,
-    };
-    if let Some(p) = &a.report {
-        let report = Report::new(
-            input,
-            backend_name(a.common.backend),
-            &prepared,
-            crown,
-            "local",
-            Criterion::default().name(),
-            timings,
-        )
-        .for_local(&local, alpha0_rule(options.alpha0), global.as_ref());
-        report.write(p)?;
-    }
-    if !a.common.quiet {
-        let l = &local.local;
-        let versus = match &global {
-            Some(g) => format!(
-                "global alpha {:.6}: volume {:.4}, {} faces",
-                g.found.alpha,
-                g.volume,
-                g.faces.len()
-            ),
-            None => "no valid global alpha".to_string(),
-        };
-        eprintln!(
-            "crownshape: {}: {} points, method local, alpha0 {:.6}, {} cells added, {} removed, {} \
-             cavity cells filled, {} faces, volume {:.4} ({versus}), area {:.4}, genus {}, {:.2} s \
-             -> {}",
-            input.display(),
-            prepared.triangulation.vertex_of_point.len(),
-            l.alpha0,
-            l.added,
-            l.removed,
-            l.cavity_cells,
-            crown.faces.len(),
-            crown.volume,
-            crown.area,
-            crown
-                .found
-                .report
-                .genus
-                .map_or_else(|| "-".to_string(), |g| g.to_string()),
-            total_s,
-            output.display()
-        );
-    }
-    Ok(exit::code(exit::SUCCESS))
-}
-
-/// Seconds to compute the interval when a report (which names it) is wanted; nothing else in
-/// `reconstruct` needs it.
-fn interval_for_report(prepared: &Prepared, wanted: bool) -> f64 {
-    let start = Instant::now();
-    if wanted {
-        prepared.interval();
-    }
-    start.elapsed().as_secs_f64()
 }
 
 fn interval(a: InputArgs) -> Result<ExitCode> {
@@ -511,7 +225,7 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
     let mut extra = vec![covering_alpha(k, r)];
     extra.extend(found.as_ref().map(|f| f.alpha));
     let values = spectrum::sample_values(r, a.samples, &extra);
-    let stage = Stage::bar(a.common.quiet, "sampling the spectrum");
+    let stage = Indicator::bar(a.common.quiet, "sampling the spectrum");
     let rows = spectrum::curve(
         t,
         k,
@@ -553,14 +267,16 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
             "{:>14.6} {:>5} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>5} {:>12.4}",
             row.alpha,
             if row.valid { "yes" } else { "no" },
-            row.faces,
-            row.boundary_points,
-            row.nonmanifold_edges,
-            row.nonmanifold_vertices,
-            row.uncovered_points,
+            row.counts.faces,
+            row.counts.vertices,
+            row.counts.nonmanifold_edges,
+            row.counts.nonmanifold_vertices,
+            row.counts.uncovered_points,
             row.interior_cells,
-            row.components,
-            row.genus.map_or_else(|| "-".to_string(), |g| g.to_string()),
+            row.counts.components,
+            row.counts
+                .genus
+                .map_or_else(|| "-".to_string(), |g| g.to_string()),
             row.volume
         )?;
     }
@@ -595,7 +311,7 @@ fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {
         write_atomically(p, |w| write_tets(&canonical, w))?;
     }
     let mut out = std::io::stdout().lock();
-    writeln!(out, "backend {}", backend_name(a.common.backend))?;
+    writeln!(out, "backend {}", backend(a.common.backend).as_str())?;
     writeln!(out, "points {}", t.vertex_of_point.len())?;
     writeln!(out, "unique_points {}", t.num_vertices())?;
     writeln!(out, "cells {}", t.num_cells())?;

@@ -1,9 +1,12 @@
 //! Progress on stderr: spinners for stages that cannot report, a bar for the alpha sweep. Drawn
 //! only on a terminal and never with `--quiet`.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::Duration;
+
+use crownshape::{Progress, Stage};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// `--verbose`: stages are also announced as plain lines.
 static VERBOSE: AtomicBool = AtomicBool::new(false);
@@ -21,13 +24,13 @@ pub fn note(quiet: bool, message: &str) {
 }
 
 /// A stage's progress indicator.
-pub struct Stage {
+pub struct Indicator {
     bar: ProgressBar,
 }
 
-impl Stage {
+impl Indicator {
     /// A spinner with `message`, ticking by itself.
-    pub fn spinner(quiet: bool, message: &str) -> Stage {
+    pub fn spinner(quiet: bool, message: &str) -> Indicator {
         note(quiet, message);
         let bar = ProgressBar::with_draw_target(None, target(quiet));
         bar.set_style(
@@ -36,11 +39,11 @@ impl Stage {
         );
         bar.set_message(message.to_string());
         bar.enable_steady_tick(Duration::from_millis(120));
-        Stage { bar }
+        Indicator { bar }
     }
 
     /// A bar from 0 to 1000 with `message`.
-    pub fn bar(quiet: bool, message: &str) -> Stage {
+    pub fn bar(quiet: bool, message: &str) -> Indicator {
         note(quiet, message);
         let bar = ProgressBar::with_draw_target(Some(1000), target(quiet));
         bar.set_style(
@@ -49,7 +52,7 @@ impl Stage {
                 .progress_chars("=> "),
         );
         bar.set_message(message.to_string());
-        Stage { bar }
+        Indicator { bar }
     }
 
     /// Set the fraction done, in `[0, 1]`.
@@ -69,5 +72,35 @@ fn target(quiet: bool) -> ProgressDrawTarget {
     } else {
         // indicatif draws nothing when stderr is not a terminal.
         ProgressDrawTarget::stderr()
+    }
+}
+
+/// The library's progress events drawn as indicators: a bar for a stage that reports fractions,
+/// a spinner for the others.
+pub fn reporter(quiet: bool) -> impl Fn(Progress) + Send + Sync + 'static {
+    let current: Mutex<Option<Indicator>> = Mutex::new(None);
+    move |event| {
+        let mut current = current.lock().unwrap_or_else(|e| e.into_inner());
+        match event {
+            Progress::Started(stage) => {
+                let message = stage.describe();
+                *current = Some(match stage {
+                    Stage::Search(_) => Indicator::bar(quiet, &message),
+                    _ => Indicator::spinner(quiet, &message),
+                });
+            }
+            Progress::Fraction(f) => {
+                if let Some(indicator) = current.as_ref() {
+                    indicator.set_fraction(f);
+                }
+            }
+            Progress::Finished(_) => {
+                if let Some(indicator) = current.take() {
+                    indicator.finish();
+                }
+            }
+            // Events a newer library adds are not drawn.
+            _ => {}
+        }
     }
 }

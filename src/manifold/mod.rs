@@ -32,9 +32,10 @@ pub enum Defect {
     UncoveredPoint { point: u32 },
 }
 
-/// Everything the manifold test measured.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct ManifoldReport {
+/// The counts of a manifold test: everything it measured but the named defects. Steps of a
+/// search and rows of the spectrum carry these; a [`ManifoldReport`] adds the examples.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct ManifoldCounts {
     /// Boundary faces.
     pub faces: usize,
     /// Edges of boundary faces.
@@ -57,11 +58,9 @@ pub struct ManifoldReport {
     pub euler_characteristic: i64,
     /// Total genus `components - chi / 2`, when the boundary is a closed manifold.
     pub genus: Option<i64>,
-    /// The first few defects of each kind.
-    pub examples: Vec<Defect>,
 }
 
-impl ManifoldReport {
+impl ManifoldCounts {
     /// A closed, consistently oriented 2-manifold (edges and vertices), possibly empty.
     pub fn is_closed_manifold(&self) -> bool {
         self.open_edges == 0
@@ -73,6 +72,32 @@ impl ManifoldReport {
     /// A non-empty closed manifold enclosing every input point.
     pub fn is_valid_crown(&self) -> bool {
         self.faces > 0 && self.is_closed_manifold() && self.uncovered_points == 0
+    }
+}
+
+/// Everything the manifold test measured: the counts (read through `Deref`, e.g.
+/// `report.genus`) and the first few defects of each kind. Serialised flat: the counts' keys,
+/// then `defects`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct ManifoldReport {
+    /// The counts.
+    #[serde(flatten)]
+    pub counts: ManifoldCounts,
+    /// The first few defects of each kind.
+    #[serde(rename = "defects")]
+    pub examples: Vec<Defect>,
+}
+
+impl std::ops::Deref for ManifoldReport {
+    type Target = ManifoldCounts;
+    fn deref(&self) -> &ManifoldCounts {
+        &self.counts
+    }
+}
+
+impl std::ops::DerefMut for ManifoldReport {
+    fn deref_mut(&mut self) -> &mut ManifoldCounts {
+        &mut self.counts
     }
 }
 

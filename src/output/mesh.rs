@@ -3,8 +3,6 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use glam::DVec3;
-
 use super::atomic::{check_target, write_atomically};
 use super::encode::{
     first_non_finite, push_f64, push_ply_header, push_uint, push_xyz_line, write_ply_vertices,
@@ -12,18 +10,7 @@ use super::encode::{
 };
 use super::error::WriteError;
 use super::format::{MeshFormat, WriteOptions};
-
-/// A triangle mesh ready to be written.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Mesh {
-    /// Vertex positions in the original (input) coordinates, not recentred ones.
-    pub vertices: Vec<DVec3>,
-    /// Triangles as indices into `vertices`, counter-clockwise seen from outside.
-    pub faces: Vec<[u32; 3]>,
-    /// Optional value per face, written as the PLY face property `alpha` (`double`); one per face
-    /// when present. OBJ and OFF cannot carry it and leave it out.
-    pub face_alpha: Option<Vec<f64>>,
-}
+use crate::boundary::Mesh;
 
 /// Writes `mesh` to `path` atomically, in the format its extension names ([`MeshFormat::from_path`]).
 ///
@@ -219,6 +206,7 @@ fn encode_off<W: Write + ?Sized>(w: &mut W, mesh: &Mesh) -> io::Result<()> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use glam::DVec3;
     use std::fs;
     use std::io::BufReader;
 

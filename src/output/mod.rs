@@ -1,4 +1,5 @@
-//! Writing results: triangle meshes (PLY, OBJ, OFF), point clouds (xyz, CSV, PLY).
+//! Writing results: triangle meshes (PLY, OBJ, OFF), point clouds (xyz, CSV, PLY). The JSON
+//! report is [`crate::report`]'s.
 //!
 //! Every file is written atomically through [`write_atomically`]: into a temporary file beside the
 //! target, synced, then renamed over it, so a failed or interrupted run never leaves a torn file or
@@ -16,11 +17,10 @@ mod error;
 mod format;
 mod mesh;
 mod points;
-mod report;
 
+pub use crate::boundary::Mesh;
 pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
-pub use mesh::{encode_mesh, write_mesh, Mesh};
+pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
-pub use report::{IntervalReport, Report, SearchReport, Timings};

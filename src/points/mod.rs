@@ -29,7 +29,7 @@ mod validate;
 
 use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
@@ -76,12 +76,18 @@ impl Format {
 
 /// A point cloud as read from a file.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PointCloud {
+pub struct Cloud {
     /// The points, in file order, with coordinates exactly as the file states them.
     pub points: Vec<DVec3>,
     /// The format the file was read as. For `.las` and `.laz` files this is what the header says
     /// (a compressed file named `.las` reads as [`Format::Laz`]).
     pub format: Format,
+    /// The file the points came from (for [`read_points_from`], the name it was given).
+    pub source: PathBuf,
+    /// The bytes of the file its reader held in memory at once: the whole file for text and
+    /// PLY, none beyond the points for LAS and LAZ (read in batches from a file). The memory
+    /// limit counts them ([`crate::limits::Limits::check`]).
+    pub held_bytes: u64,
 }
 
 /// Reads the points of a file, choosing the reader by its extension (case-insensitive):
@@ -100,7 +106,7 @@ pub struct PointCloud {
 /// I/O error, a malformed line or header, a body that disagrees with its header's counts, a
 /// non-finite or out-of-range coordinate, no points at all, fewer than four distinct points, or
 /// all points on one line or plane.
-pub fn read_points(path: &Path) -> Result<PointCloud, ReadError> {
+pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
     let format = format_of(path)?;
     let metadata = std::fs::metadata(path).map_err(|e| ReadError::io(path, e))?;
     if metadata.is_dir() {
@@ -108,10 +114,11 @@ pub fn read_points(path: &Path) -> Result<PointCloud, ReadError> {
             path: path.to_path_buf(),
         });
     }
-    let (points, format) = match format {
+    let (points, format, held_bytes) = match format {
         Format::Text | Format::Ply => {
             let bytes = read_bytes(path)?;
-            parse_bytes(path, &bytes, format)?
+            let (points, format) = parse_bytes(path, &bytes, format)?;
+            (points, format, bytes.len() as u64)
         }
         Format::Las | Format::Laz => {
             let mut file = std::fs::File::open(path).map_err(|e| ReadError::io(path, e))?;
@@ -119,11 +126,17 @@ pub fn read_points(path: &Path) -> Result<PointCloud, ReadError> {
             let n = read_prefix(&mut file, &mut head).map_err(|e| ReadError::io(path, e))?;
             check_content(path, &head[..n], format)?;
             let len = file.metadata().map_err(|e| ReadError::io(path, e))?.len();
-            las::read_las(path, std::io::BufReader::new(file), len)?
+            let (points, format) = las::read_las(path, std::io::BufReader::new(file), len)?;
+            (points, format, 0)
         }
     };
     validate::validate(path, &points)?;
-    Ok(PointCloud { points, format })
+    Ok(Cloud {
+        points,
+        format,
+        source: path.to_path_buf(),
+        held_bytes,
+    })
 }
 
 /// Reads the points of a file's contents already in memory, as [`read_points`] reads a file of
@@ -133,21 +146,15 @@ pub fn read_points(path: &Path) -> Result<PointCloud, ReadError> {
 /// # Errors
 ///
 /// As [`read_points`].
-pub fn read_points_from(
-    bytes: &[u8],
-    format: Format,
-    name: &Path,
-) -> Result<PointCloud, ReadError> {
-    let (points, format) = match format {
-        Format::Text | Format::Ply => parse_bytes(name, bytes, format)?,
-        Format::Las | Format::Laz => {
-            check_content(name, bytes, format)?;
-            let len = bytes.len() as u64;
-            las::read_las(name, std::io::Cursor::new(bytes.to_vec()), len)?
-        }
-    };
+pub fn read_points_from(bytes: &[u8], format: Format, name: &Path) -> Result<Cloud, ReadError> {
+    let (points, format) = parse_bytes(name, bytes, format)?;
     validate::validate(name, &points)?;
-    Ok(PointCloud { points, format })
+    Ok(Cloud {
+        points,
+        format,
+        source: name.to_path_buf(),
+        held_bytes: bytes.len() as u64,
+    })
 }
 
 fn format_of(path: &Path) -> Result<Format, ReadError> {
@@ -166,8 +173,12 @@ fn parse_bytes(
 ) -> Result<(Vec<DVec3>, Format), ReadError> {
     check_content(path, bytes, format)?;
     match format {
+        Format::Text => Ok((text::parse_text(path, bytes)?, Format::Text)),
         Format::Ply => Ok((ply::parse_ply(path, bytes)?, Format::Ply)),
-        _ => Ok((text::parse_text(path, bytes)?, Format::Text)),
+        Format::Las | Format::Laz => {
+            let len = bytes.len() as u64;
+            las::read_las(path, std::io::Cursor::new(bytes.to_vec()), len)
+        }
     }
 }
 

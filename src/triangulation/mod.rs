@@ -117,6 +117,17 @@ fn degenerate_message(dimension: u8, distinct: usize) -> String {
 }
 
 impl TriangulationError {
+    /// Whether the caller is to blame (too few distinct points, all coplanar or collinear, a
+    /// backend this build lacks) rather than the backend, which failed.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            Self::TooFewPoints { .. }
+            | Self::Degenerate { .. }
+            | Self::BackendUnavailable { .. } => true,
+            Self::Backend { .. } => false,
+        }
+    }
+
     /// The error for a backend that produced a triangulation of `dimension` < 3 over `distinct`
     /// distinct points.
     pub fn lower_dimensional(dimension: i32, distinct: usize) -> Self {
@@ -131,13 +142,15 @@ impl TriangulationError {
     }
 }
 
-/// The triangulation backends, as chosen on the command line (`--backend cgal|rust`).
+/// The triangulation backends, as chosen on the command line (`--backend cgal|rust`). The
+/// default is CGAL where the build has it (feature `cgal`), else the pure-Rust backend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Backend {
     /// CGAL's `Delaunay_triangulation_3` through the C++ bridge (feature `cgal`).
-    #[default]
+    #[cfg_attr(feature = "cgal", default)]
     Cgal,
     /// The pure-Rust backend.
+    #[cfg_attr(not(feature = "cgal"), default)]
     Rust,
 }
 

@@ -1,6 +1,6 @@
 //! Every check a crown must pass, on the mesh as a user gets it.
 
-use crownshape::pipeline::{Crown, Prepared};
+use crownshape::pipeline::{Extracted, Prepared};
 use glam::DVec3;
 
 use super::mesh_check::check_mesh;
@@ -10,7 +10,7 @@ use super::self_intersection::find_self_intersections;
 /// mesh's vertices are input points bit for bit; an independent check of the mesh alone finds a
 /// closed, consistently oriented edge- and vertex-manifold whose enclosed volume is the cells';
 /// no two faces intersect; every input point is a vertex of an interior cell.
-pub fn assert_valid_crown(what: &str, prepared: &Prepared, crown: &Crown, input: &[DVec3]) {
+pub fn assert_valid_crown(what: &str, prepared: &Prepared, crown: &Extracted, input: &[DVec3]) {
     let found = &crown.found;
     assert!(found.valid, "{what}: {:?}", found.report);
     assert!(found.report.is_valid_crown(), "{what}: {:?}", found.report);

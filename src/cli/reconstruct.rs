@@ -1,0 +1,238 @@
+//! `crownshape reconstruct`: the arguments become checked [`Params`] and output paths before
+//! any work, the library's facade does the work, and this module prints and writes.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Result};
+
+use crownshape::output::{check_target, MeshFormat, PointFormat};
+use crownshape::{
+    reconstruct_cloud, Alpha0, Criterion, Crown, LocalOptions, Method, Params, ParamsError, Search,
+    WriteOptions,
+};
+
+use super::args::{MethodArg, ReconstructArgs, SearchArg};
+use super::progress::{note, reporter};
+use super::{backend, exit, in_context, limits, read_cloud, refuse_input, UsageError};
+
+/// Where the results go, checked before any work.
+struct Outputs {
+    mesh: PathBuf,
+    report: Option<PathBuf>,
+    boundary_points: Option<PathBuf>,
+    options: WriteOptions,
+}
+
+pub fn run(a: ReconstructArgs) -> Result<ExitCode> {
+    let total = Instant::now();
+    let outputs = outputs(&a)?;
+    let params = params(&a)?;
+    let (cloud, read_s) = read_cloud(&a.common)?;
+    let crown = reconstruct_cloud(cloud, &params).map_err(|e| in_context(e, &a.common.input))?;
+    check_validity(&crown, &a.common.input)?;
+
+    let start = Instant::now();
+    note(
+        a.common.quiet,
+        &format!("writing {}", outputs.mesh.display()),
+    );
+    crown.write_with(&outputs.mesh, &outputs.options)?;
+    if let Some(p) = &outputs.boundary_points {
+        note(a.common.quiet, &format!("writing {}", p.display()));
+        crown.write_boundary_points(p, &outputs.options)?;
+    }
+    let write_s = start.elapsed().as_secs_f64();
+    let total_s = total.elapsed().as_secs_f64();
+    if let Some(p) = &outputs.report {
+        let mut report = crown.report();
+        report.timings.read_s = read_s;
+        report.timings.write_s = write_s;
+        report.timings.total_s = total_s;
+        report.write(p)?;
+    }
+    if !a.common.quiet {
+        eprintln!("crownshape: {}", summary(&crown, total_s, &outputs.mesh));
+    }
+    Ok(exit::code(exit::SUCCESS))
+}
+
+/// The output paths: none may be the input, each must be writable, formats known.
+fn outputs(a: &ReconstructArgs) -> Result<Outputs> {
+    let input = &a.common.input;
+    let mesh = a.output.clone().unwrap_or_else(|| default_output(input));
+    refuse_input(input, &mesh, "output mesh")?;
+    check_target(&mesh)?;
+    if a.ascii && MeshFormat::from_path(&mesh)? != MeshFormat::Ply {
+        bail!(UsageError(format!(
+            "--ascii applies to PLY output only, not {}",
+            mesh.display()
+        )));
+    }
+    if let Some(p) = &a.report {
+        refuse_input(input, p, "report")?;
+        check_target(p)?;
+    }
+    if let Some(p) = &a.boundary_points {
+        refuse_input(input, p, "boundary points file")?;
+        PointFormat::from_path(p)?;
+        check_target(p)?;
+    }
+    Ok(Outputs {
+        mesh,
+        report: a.report.clone(),
+        boundary_points: a.boundary_points.clone(),
+        options: WriteOptions { ascii: a.ascii },
+    })
+}
+
+fn default_output(input: &Path) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "crown".to_string());
+    PathBuf::from(format!("{stem}.crown.ply"))
+}
+
+/// The method's flags, refused where they belong to the other method.
+fn method(a: &ReconstructArgs) -> Result<Method> {
+    let misplaced = |flags: &[(bool, &str)], method: &str| -> Result<()> {
+        match flags.iter().find(|(given, _)| *given) {
+            Some((_, name)) => bail!(UsageError(format!("{name} applies to --method {method}"))),
+            None => Ok(()),
+        }
+    };
+    match a.method {
+        MethodArg::Global => {
+            misplaced(
+                &[
+                    (a.alpha0.is_some(), "--alpha0"),
+                    (a.keep_cavities, "--keep-cavities"),
+                    (a.no_shrink, "--no-shrink"),
+                    (a.carve, "--carve"),
+                ],
+                "local",
+            )?;
+            let search = match (a.alpha, a.search) {
+                (Some(alpha), _) => Search::Fixed(alpha),
+                (None, SearchArg::Exact) => Search::Exact,
+                (None, SearchArg::Bisect) => Search::Bisect,
+            };
+            let criterion = Criterion {
+                single_component: a.single_component,
+            };
+            Ok(Method::Global { search, criterion })
+        }
+        MethodArg::Local => {
+            misplaced(
+                &[
+                    (a.alpha.is_some(), "--alpha"),
+                    (a.search != SearchArg::Exact, "--search"),
+                    (a.single_component, "--single-component"),
+                ],
+                "global",
+            )?;
+            let options = LocalOptions {
+                alpha0: a.alpha0.map_or(Alpha0::DEFAULT, Alpha0::Given),
+                keep_cavities: a.keep_cavities,
+                shrink: !a.no_shrink,
+                carve: a.carve,
+                ..LocalOptions::default()
+            };
+            Ok(Method::Local {
+                options,
+                compare_global: true,
+            })
+        }
+    }
+}
+
+/// The arguments as checked parameters.
+fn params(a: &ReconstructArgs) -> Result<Params> {
+    let params = Params {
+        backend: backend(a.common.backend),
+        method: method(a)?,
+        threads: a.common.threads,
+        limits: limits(&a.common.limits),
+        // Only the report names the interval and alpha_squared.
+        report: a.report.is_some(),
+        progress: None,
+    }
+    .on_progress(reporter(a.common.quiet));
+    params.validate().map_err(|e| {
+        // The two radii are flags of the same name.
+        let flag = matches!(e, ParamsError::Alpha(_) | ParamsError::Alpha0(_));
+        UsageError(format!("{}{e}", if flag { "--" } else { "" }))
+    })?;
+    Ok(params)
+}
+
+/// A fixed alpha may give an invalid boundary: written, with a warning. The local method's
+/// repair ends at the convex hull at worst, which is valid: an invalid one is a bug.
+fn check_validity(crown: &Crown, input: &Path) -> Result<()> {
+    if crown.is_valid() {
+        return Ok(());
+    }
+    let r = crown.validity();
+    if crown.local().is_some() {
+        bail!(
+            "the local method left {} non-manifold edges, {} non-manifold vertices and {} \
+             uncovered points in {}",
+            r.nonmanifold_edges,
+            r.nonmanifold_vertices,
+            r.uncovered_points,
+            input.display()
+        );
+    }
+    eprintln!(
+        "crownshape: warning: at alpha {} the boundary is not a valid crown: {} non-manifold \
+         edges, {} non-manifold vertices, {} uncovered points, {} components; writing it anyway",
+        crown.alpha(),
+        r.nonmanifold_edges,
+        r.nonmanifold_vertices,
+        r.uncovered_points,
+        r.components
+    );
+    Ok(())
+}
+
+/// The one-line summary of a run, for both methods.
+fn summary(crown: &Crown, total_s: f64, output: &Path) -> String {
+    let input = crown.source().unwrap_or(Path::new("-")).display();
+    let genus = crown
+        .genus()
+        .map_or_else(|| "-".to_string(), |g| g.to_string());
+    let (method, versus) = match crown.local() {
+        None => (
+            format!(
+                "alpha {:.6}, {} points on boundary",
+                crown.alpha(),
+                crown.vertex_points().len()
+            ),
+            String::new(),
+        ),
+        Some(l) => (
+            format!(
+                "method local, alpha0 {:.6}, {} cells added, {} removed, {} cavity cells filled",
+                l.alpha0, l.added, l.removed, l.cavity_cells
+            ),
+            match crown.global_comparison() {
+                Some(g) => format!(
+                    " (global alpha {:.6}: volume {:.4}, {} faces)",
+                    g.alpha, g.volume, g.faces
+                ),
+                None => " (no valid global alpha)".to_string(),
+            },
+        ),
+    };
+    format!(
+        "{input}: {} points, {method}, {} faces, volume {:.4}{versus}, area {:.4}, genus {genus}, \
+         {total_s:.2} s -> {}",
+        crown.points(),
+        crown.mesh().faces.len(),
+        crown.volume(),
+        crown.area(),
+        output.display()
+    )
+}

@@ -1,0 +1,443 @@
+//! The library's one call: [`reconstruct`] a cloud's points into a [`Crown`], the validated mesh
+//! with everything measured on the way. It runs the [`pipeline`](crate::pipeline) (prepare, then
+//! the global search or the local repair, then the mesh in the input's coordinates) and keeps
+//! only the results, so the triangulation is freed before it returns.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::alpha_search::{Alpha0, Criterion, LocalStats, Step};
+use crate::boundary::Mesh;
+use crate::classification::Interval;
+use crate::error::Error;
+use crate::manifold::ManifoldReport;
+use crate::output::{write_mesh, write_points, WriteOptions};
+use crate::params::{Method, Params, Progress, Stage};
+use crate::pipeline::{prepare_with, Extracted, Prepared, Search};
+use crate::points::Cloud;
+use crate::triangulation::Backend;
+
+/// Seconds per stage. [`reconstruct`] fills the stages it runs; `read_s` and `write_s` are the
+/// caller's (the command line sets them), `total_s` is their sum unless the caller sets it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub read_s: f64,
+    pub triangulate_s: f64,
+    /// The radii and the vertex stars.
+    pub classify_s: f64,
+    /// The interval `[A, B]`, which the exact search does not need: computed for the report.
+    pub interval_s: f64,
+    /// The search and the extraction (for the local method: the repair).
+    pub search_s: f64,
+    pub write_s: f64,
+    pub total_s: f64,
+}
+
+/// The global method's crown beside the local one ([`Method::Local`] with `compare_global`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GlobalComparison {
+    pub alpha: f64,
+    pub volume: f64,
+    pub faces: usize,
+    pub genus: Option<i64>,
+    /// Local volume over global volume.
+    pub volume_ratio: f64,
+}
+
+/// How the crown was found.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Outcome {
+    Global {
+        search: Search,
+        criterion: Criterion,
+        /// Every full manifold test of the search, in order.
+        steps: Vec<Step>,
+        /// Spectrum values swept (exact) or alphas classified (bisect).
+        candidates: usize,
+        /// See [`crate::Report::alpha_squared`]; computed when [`Params::report`] is set.
+        alpha_squared: Option<f64>,
+    },
+    Local {
+        stats: LocalStats,
+        rule: Alpha0,
+        global: Option<GlobalComparison>,
+    },
+}
+
+/// A reconstructed crown: the mesh in the input's coordinates (bit for bit: its vertices are
+/// input points), the validity report, the measures and how the crown was found. Made by
+/// [`reconstruct`]; [`Crown::report`] gives what `--report` writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Crown {
+    pub(crate) mesh: Mesh,
+    pub(crate) vertex_points: Vec<u32>,
+    pub(crate) manifold: ManifoldReport,
+    pub(crate) valid: bool,
+    pub(crate) alpha: f64,
+    pub(crate) volume: f64,
+    pub(crate) area: f64,
+    pub(crate) outcome: Outcome,
+    pub(crate) points: usize,
+    pub(crate) unique_points: usize,
+    pub(crate) backend: Backend,
+    pub(crate) source: Option<PathBuf>,
+    pub(crate) interval: Option<Interval>,
+    pub(crate) timings: Timings,
+}
+
+impl Crown {
+    /// The mesh: outward-oriented triangles over the boundary points, in the input's
+    /// coordinates; for the local method with each face's local alpha.
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// The mesh, taken out of the crown.
+    pub fn into_mesh(self) -> Mesh {
+        self.mesh
+    }
+
+    /// The input index (0-based, the first of duplicate points) of every mesh vertex, ascending.
+    pub fn vertex_points(&self) -> &[u32] {
+        &self.vertex_points
+    }
+
+    /// The manifold test of the crown: every defect counted, the first few named.
+    pub fn validity(&self) -> &ManifoldReport {
+        &self.manifold
+    }
+
+    /// Whether the crown meets the criterion: a non-empty closed 2-manifold enclosing every
+    /// point (and one component if asked). Always true but for a [`Search::Fixed`] alpha.
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// The enclosed volume (cubic input units).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// The surface area (square input units).
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// Connected components of the surface.
+    pub fn components(&self) -> usize {
+        self.manifold.components
+    }
+
+    /// The total genus of the surface (holes through it), where it is a closed manifold.
+    pub fn genus(&self) -> Option<i64> {
+        self.manifold.genus
+    }
+
+    /// The alpha of the global method's crown; the local method's base radius `alpha0`.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// The local method's base radius; `None` for the global method.
+    pub fn alpha0(&self) -> Option<f64> {
+        match &self.outcome {
+            Outcome::Local { stats, .. } => Some(stats.alpha0),
+            Outcome::Global { .. } => None,
+        }
+    }
+
+    /// `exact`, `bisect`, `fixed` or `local`.
+    pub fn method(&self) -> &'static str {
+        match &self.outcome {
+            Outcome::Global { search, .. } => search.name(),
+            Outcome::Local { .. } => "local",
+        }
+    }
+
+    /// The global search's full manifold tests, in order (empty for the local method).
+    pub fn steps(&self) -> &[Step] {
+        match &self.outcome {
+            Outcome::Global { steps, .. } => steps,
+            Outcome::Local { .. } => &[],
+        }
+    }
+
+    /// What the local method did; `None` for the global method.
+    pub fn local(&self) -> Option<&LocalStats> {
+        match &self.outcome {
+            Outcome::Local { stats, .. } => Some(stats),
+            Outcome::Global { .. } => None,
+        }
+    }
+
+    /// The global crown beside the local one, when it was asked for and exists.
+    pub fn global_comparison(&self) -> Option<&GlobalComparison> {
+        match &self.outcome {
+            Outcome::Local { global, .. } => global.as_ref(),
+            Outcome::Global { .. } => None,
+        }
+    }
+
+    /// The local alpha of every face (the mesh's order), for the local method.
+    pub fn face_alpha(&self) -> Option<&[f64]> {
+        self.mesh.face_alpha.as_deref()
+    }
+
+    /// The alpha interval `[A, B]`, when [`Params::report`] asked for it.
+    pub fn interval(&self) -> Option<Interval> {
+        self.interval
+    }
+
+    /// The input's points (duplicates included).
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The input's distinct points.
+    pub fn unique_points(&self) -> usize {
+        self.unique_points
+    }
+
+    /// The backend that triangulated the points.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The file the points came from ([`reconstruct_cloud`]).
+    pub fn source(&self) -> Option<&Path> {
+        self.source.as_deref()
+    }
+
+    /// Seconds per stage.
+    pub fn timings(&self) -> &Timings {
+        &self.timings
+    }
+
+    /// Write the mesh to `path` in the format its extension names (`.ply` binary, `.obj`,
+    /// `.off`), atomically: a failure leaves no file and an existing one untouched.
+    ///
+    /// # Errors
+    /// [`Error::Write`].
+    pub fn write(&self, path: impl AsRef<Path>) -> Result<(), Error> {
+        self.write_with(path, &WriteOptions::default())
+    }
+
+    /// [`Crown::write`] with options (ASCII PLY).
+    ///
+    /// # Errors
+    /// [`Error::Write`].
+    pub fn write_with(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<(), Error> {
+        Ok(write_mesh(path.as_ref(), &self.mesh, options)?)
+    }
+
+    /// Write the boundary points (the mesh's vertices) as a point cloud, by extension (`.xyz`,
+    /// `.csv`, `.ply`), atomically.
+    ///
+    /// # Errors
+    /// [`Error::Write`].
+    pub fn write_boundary_points(
+        &self,
+        path: impl AsRef<Path>,
+        options: &WriteOptions,
+    ) -> Result<(), Error> {
+        Ok(write_points(path.as_ref(), &self.mesh.vertices, options)?)
+    }
+}
+
+/// Read a point cloud, the reader chosen by the extension (`.xyz .txt .csv .asc .ply .las
+/// .laz`); see [`crate::points::read_points`] for what each accepts.
+///
+/// # Errors
+/// [`Error::Read`], naming the file and the line or point.
+pub fn read_points(path: impl AsRef<Path>) -> Result<Cloud, Error> {
+    Ok(crate::points::read_points(path.as_ref())?)
+}
+
+/// Reconstruct the crown of `points` (in any coordinates: georeferenced clouds are recentred
+/// exactly inside). The answer does not depend on the thread count or the backend.
+///
+/// ```
+/// # fn main() -> Result<(), crownshape::Error> {
+/// // The corners of a unit cube and its centre.
+/// let mut points: Vec<glam::DVec3> = (0..8)
+///     .map(|i| glam::DVec3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64))
+///     .collect();
+/// points.push(glam::DVec3::splat(0.5));
+/// let params = crownshape::Params::default().with_backend(crownshape::Backend::Rust);
+/// let crown = crownshape::reconstruct(&points, &params)?;
+/// assert!(crown.is_valid());
+/// assert!((crown.volume() - 1.0).abs() < 1e-12);
+/// assert_eq!(crown.genus(), Some(0));
+/// # Ok(())
+/// # }
+/// ```
+///
+/// # Errors
+/// [`Error::Params`] before any work; [`Error::Limit`] for a cloud over
+/// [`Params::limits`]; [`Error::Triangulation`] for points with no 3D triangulation or a
+/// failed backend; [`Error::NoValidAlpha`] when the global search finds no valid alpha.
+pub fn reconstruct(points: &[DVec3], params: &Params) -> Result<Crown, Error> {
+    run(Points::Borrowed(points), 0, params)
+}
+
+/// [`reconstruct`] a cloud read by [`read_points`], taking it: its points are freed once they
+/// are triangulated, the crown remembers the file, and the memory limit counts what the reader
+/// held.
+///
+/// # Errors
+/// As [`reconstruct`].
+pub fn reconstruct_cloud(cloud: Cloud, params: &Params) -> Result<Crown, Error> {
+    let source = cloud.source;
+    let mut crown = run(Points::Owned(cloud.points), cloud.held_bytes, params)?;
+    crown.source = Some(source);
+    Ok(crown)
+}
+
+/// The points to reconstruct: the caller's, or ours to free after the triangulation.
+enum Points<'a> {
+    Borrowed(&'a [DVec3]),
+    Owned(Vec<DVec3>),
+}
+
+impl Points<'_> {
+    fn as_slice(&self) -> &[DVec3] {
+        match self {
+            Points::Borrowed(p) => p,
+            Points::Owned(p) => p,
+        }
+    }
+}
+
+fn run(points: Points<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Error> {
+    params.validate()?;
+    let n = points.as_slice().len() as u64;
+    params.limits.check(n, held_bytes, params.backend)?;
+    let threads = params.threads;
+    if threads == 0 || threads == rayon::current_num_threads() {
+        return build(points, params);
+    }
+    // The crown does not depend on the thread count: where no pool of that size can be had,
+    // the current one gives the same answer.
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(pool) => pool.install(|| build(points, params)),
+        Err(_) => build(points, params),
+    }
+}
+
+/// `f` as the stage `stage`, announced to the progress callback.
+fn staged<T>(params: &Params, stage: Stage, f: impl FnOnce() -> T) -> T {
+    params.notify(Progress::Started(stage));
+    let out = f();
+    params.notify(Progress::Finished(stage));
+    out
+}
+
+fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
+    let stage = Stage::Triangulate {
+        points: points.as_slice().len(),
+    };
+    let prepared = staged(params, stage, || {
+        prepare_with(points.as_slice(), params.backend, params.threads)
+    })?;
+    // The recentred copy is all the rest needs.
+    drop(points);
+    let start = Instant::now();
+    let (extracted, outcome) = match params.method {
+        Method::Global { search, criterion } => {
+            let mut fraction = |f| params.notify(Progress::Fraction(f));
+            let mut e = staged(params, Stage::Search(search), || {
+                prepared.crown(search, criterion, &mut fraction)
+            })?;
+            let t = &prepared.triangulation;
+            let alpha_squared = params
+                .report
+                .then(|| prepared.radii.squared_alpha_for(t, e.found.alpha));
+            let outcome = Outcome::Global {
+                search,
+                criterion,
+                steps: std::mem::take(&mut e.found.steps),
+                candidates: e.found.candidates,
+                alpha_squared,
+            };
+            (e, outcome)
+        }
+        Method::Local {
+            options,
+            compare_global,
+        } => {
+            let local = staged(params, Stage::LocalRepair, || prepared.local(options));
+            let global = compare_global
+                .then(|| {
+                    staged(params, Stage::GlobalComparison, || {
+                        prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})
+                    })
+                    .ok()
+                })
+                .flatten()
+                .map(|g| GlobalComparison {
+                    alpha: g.found.alpha,
+                    volume: g.volume,
+                    faces: g.faces.len(),
+                    genus: g.found.report.genus,
+                    volume_ratio: local.crown.volume / g.volume,
+                });
+            let outcome = Outcome::Local {
+                stats: local.local,
+                rule: options.alpha0,
+                global,
+            };
+            (local.crown, outcome)
+        }
+    };
+    let search_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let interval = params.report.then(|| prepared.interval());
+    let interval_s = start.elapsed().as_secs_f64();
+    let timings = Timings {
+        triangulate_s: prepared.triangulate_s,
+        classify_s: prepared.classify_s,
+        interval_s,
+        search_s,
+        total_s: prepared.triangulate_s + prepared.classify_s + interval_s + search_s,
+        ..Timings::default()
+    };
+    Ok(assemble(
+        &prepared,
+        extracted,
+        outcome,
+        params.backend,
+        interval,
+        timings,
+    ))
+}
+
+fn assemble(
+    prepared: &Prepared,
+    extracted: Extracted,
+    outcome: Outcome,
+    backend: Backend,
+    interval: Option<Interval>,
+    timings: Timings,
+) -> Crown {
+    let mesh = prepared.mesh(&extracted);
+    let t = &prepared.triangulation;
+    Crown {
+        mesh,
+        vertex_points: extracted.vertex_points,
+        manifold: extracted.found.report,
+        valid: extracted.found.valid,
+        alpha: extracted.found.alpha,
+        volume: extracted.volume,
+        area: extracted.area,
+        outcome,
+        points: t.vertex_of_point.len(),
+        unique_points: t.num_vertices(),
+        backend,
+        source: None,
+        interval,
+        timings,
+    }
+}

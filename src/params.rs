@@ -1,0 +1,294 @@
+//! What a reconstruction is asked to do: [`Params`], checked by [`Params::validate`] before any
+//! work.
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::alpha_search::{Alpha0, Criterion, LocalOptions};
+use crate::limits::{Limits, DEFAULT_MAX_POINTS};
+use crate::pipeline::Search;
+use crate::triangulation::Backend;
+
+/// How the crown is found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// One alpha for the whole cloud: the alpha shape at the alpha `search` chooses.
+    Global {
+        /// How alpha is chosen (default: the smallest valid spectrum value).
+        search: Search,
+        /// What a valid crown must satisfy beyond being closed, manifold and covering.
+        criterion: Criterion,
+    },
+    /// The cells interior at `alpha0`, each defect then repaired where it is
+    /// ([`crate::alpha_search::local`]).
+    Local {
+        /// `alpha0` and the repair's switches.
+        options: LocalOptions,
+        /// Also run the global method's exact search, for the report's comparison (costs a
+        /// second search; the command line always does it).
+        compare_global: bool,
+    },
+}
+
+impl Method {
+    /// The global method with the exact search and the default criterion.
+    pub const GLOBAL: Method = Method::Global {
+        search: Search::Exact,
+        criterion: Criterion {
+            single_component: false,
+        },
+    };
+
+    /// The local method with its default options, without the global comparison.
+    pub fn local() -> Method {
+        Method::Local {
+            options: LocalOptions::default(),
+            compare_global: false,
+        }
+    }
+
+    /// `exact`, `bisect`, `fixed` or `local`: the report's `search.method`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Global { search, .. } => search.name(),
+            Method::Local { .. } => "local",
+        }
+    }
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Method::GLOBAL
+    }
+}
+
+/// What happens, reported to a [`Params::progress`] callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Progress {
+    /// A stage begins.
+    Started(Stage),
+    /// The fraction of the current stage done, in `[0, 1]` (only stages that can tell).
+    Fraction(f64),
+    /// The stage ends.
+    Finished(Stage),
+}
+
+/// The stages a reconstruction goes through, in order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Stage {
+    /// Triangulating (and classifying) this many points.
+    Triangulate { points: usize },
+    /// The global method's search for alpha (reports fractions for the exact search).
+    Search(Search),
+    /// The local method's repair.
+    LocalRepair,
+    /// The global method's exact search run beside the local one for comparison.
+    GlobalComparison,
+}
+
+impl Stage {
+    /// The stage in words, as the command line's progress shows it.
+    pub fn describe(&self) -> String {
+        match self {
+            Stage::Triangulate { points } => format!("triangulating {points} points"),
+            Stage::Search(search) => format!("{} alpha search", search.name()),
+            Stage::LocalRepair => "local alpha repair".to_string(),
+            Stage::GlobalComparison => "global alpha, for comparison".to_string(),
+        }
+    }
+}
+
+/// A progress callback; it is called from the thread that runs [`crate::reconstruct`].
+pub type ProgressFn = Arc<dyn Fn(Progress) + Send + Sync>;
+
+/// Everything a reconstruction can be told. `Params::default()` is the command line's default:
+/// the CGAL backend (the pure-Rust one in a build without CGAL), the global method with the
+/// exact search, all cores, the point limit of 32-bit cell ids and no memory limit.
+///
+/// ```
+/// use crownshape::{Backend, Method, Params};
+/// let params = Params {
+///     backend: Backend::Rust,
+///     threads: 1,
+///     ..Params::default()
+/// }
+/// .with_method(Method::local());
+/// assert!(params.validate().is_ok());
+/// ```
+#[derive(Clone)]
+pub struct Params {
+    /// The triangulation backend. Both return the same tetrahedra, so the same crown.
+    pub backend: Backend,
+    /// Global (one alpha) or local (repaired) crown.
+    pub method: Method,
+    /// Threads for the whole reconstruction; `0`: the current rayon pool (all cores unless the
+    /// caller built a smaller one). The crown does not depend on it.
+    pub threads: usize,
+    /// Refuse clouds over these limits before triangulating.
+    pub limits: Limits,
+    /// Compute what only the report names: the interval `[A, B]` (one pass over every face) and
+    /// the global crown's `alpha_squared`. Without it [`crate::Report::interval`] and
+    /// `alpha_squared` are `None`. Default `true`; the command line turns it off unless
+    /// `--report` is given.
+    pub report: bool,
+    /// Called as the stages begin, progress and end.
+    pub progress: Option<ProgressFn>,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            backend: Backend::default(),
+            method: Method::default(),
+            threads: 0,
+            limits: Limits {
+                max_points: Some(DEFAULT_MAX_POINTS),
+                max_memory: None,
+                memory_is_default: false,
+            },
+            report: true,
+            progress: None,
+        }
+    }
+}
+
+impl fmt::Debug for Params {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Params")
+            .field("backend", &self.backend)
+            .field("method", &self.method)
+            .field("threads", &self.threads)
+            .field("limits", &self.limits)
+            .field("report", &self.report)
+            .field("progress", &self.progress.as_ref().map(|_| "Fn(Progress)"))
+            .finish()
+    }
+}
+
+/// Parameters that cannot be run, found before any work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ParamsError {
+    /// A fixed alpha that is not a positive finite radius.
+    #[error("alpha must be a positive finite radius, not {0}")]
+    Alpha(f64),
+    /// A given `alpha0` that is not a positive finite radius.
+    #[error("alpha0 must be a positive finite radius, not {0}")]
+    Alpha0(f64),
+    /// A rule for `alpha0` whose factor or share is out of range.
+    #[error("the alpha0 rule {0:?} needs a positive finite factor and shares in (0, 1]")]
+    Alpha0Rule(Alpha0),
+}
+
+impl Params {
+    /// These parameters with `method`.
+    pub fn with_method(mut self, method: Method) -> Params {
+        self.method = method;
+        self
+    }
+
+    /// These parameters with `backend`.
+    pub fn with_backend(mut self, backend: Backend) -> Params {
+        self.backend = backend;
+        self
+    }
+
+    /// These parameters with a progress callback.
+    pub fn on_progress(mut self, f: impl Fn(Progress) + Send + Sync + 'static) -> Params {
+        self.progress = Some(Arc::new(f));
+        self
+    }
+
+    /// Check what can be checked before any work.
+    ///
+    /// # Errors
+    /// A [`ParamsError`] naming the value.
+    pub fn validate(&self) -> Result<(), ParamsError> {
+        let radius = |r: f64| r.is_finite() && r > 0.0;
+        let share = |q: f64| q > 0.0 && q <= 1.0;
+        match self.method {
+            Method::Global { search, .. } => match search {
+                Search::Fixed(alpha) if !radius(alpha) => Err(ParamsError::Alpha(alpha)),
+                Search::Fixed(_) | Search::Exact | Search::Bisect => Ok(()),
+            },
+            Method::Local { options, .. } => match options.alpha0 {
+                Alpha0::Given(r) if !radius(r) => Err(ParamsError::Alpha0(r)),
+                Alpha0::Given(_) => Ok(()),
+                rule @ (Alpha0::SpacingMultiple(m)
+                | Alpha0::Auto {
+                    spacing_multiple: m,
+                    ..
+                }) if !radius(m) => Err(ParamsError::Alpha0Rule(rule)),
+                rule @ (Alpha0::Quantile(q)
+                | Alpha0::Coverage(q)
+                | Alpha0::Auto { coverage: q, .. })
+                    if !share(q) =>
+                {
+                    Err(ParamsError::Alpha0Rule(rule))
+                }
+                Alpha0::SpacingMultiple(_)
+                | Alpha0::Quantile(_)
+                | Alpha0::Coverage(_)
+                | Alpha0::Auto { .. } => Ok(()),
+            },
+        }
+    }
+
+    pub(crate) fn notify(&self, progress: Progress) {
+        if let Some(f) = &self.progress {
+            f(progress);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_names_the_bad_value() {
+        assert!(Params::default().validate().is_ok());
+        assert!(Params::default()
+            .with_method(Method::local())
+            .validate()
+            .is_ok());
+        let fixed = |alpha| Method::Global {
+            search: Search::Fixed(alpha),
+            criterion: Criterion::default(),
+        };
+        assert_eq!(
+            Params::default().with_method(fixed(-1.0)).validate(),
+            Err(ParamsError::Alpha(-1.0))
+        );
+        assert!(Params::default()
+            .with_method(fixed(f64::NAN))
+            .validate()
+            .is_err());
+        assert!(Params::default().with_method(fixed(0.5)).validate().is_ok());
+        let local = |alpha0| Method::Local {
+            options: LocalOptions {
+                alpha0,
+                ..LocalOptions::default()
+            },
+            compare_global: false,
+        };
+        assert_eq!(
+            Params::default()
+                .with_method(local(Alpha0::Given(f64::INFINITY)))
+                .validate(),
+            Err(ParamsError::Alpha0(f64::INFINITY))
+        );
+        for bad in [
+            Alpha0::Quantile(0.0),
+            Alpha0::Coverage(1.5),
+            Alpha0::SpacingMultiple(-2.0),
+        ] {
+            assert_eq!(
+                Params::default().with_method(local(bad)).validate(),
+                Err(ParamsError::Alpha0Rule(bad))
+            );
+        }
+    }
+}
