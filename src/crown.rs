@@ -2,6 +2,7 @@
 //! with everything measured on the way. It runs the [`pipeline`](crate::pipeline) (prepare, then
 //! the global search or the local repair, then the mesh in the input's coordinates) and keeps
 //! only the results, so the triangulation is freed before it returns.
+#![warn(missing_docs)]
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,7 +25,9 @@ use crate::triangulation::Backend;
 /// caller's (the command line sets them), `total_s` is their sum unless the caller sets it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Timings {
+    /// Reading the input (the caller's).
     pub read_s: f64,
+    /// The Delaunay triangulation, read out in canonical order.
     pub triangulate_s: f64,
     /// The radii and the vertex stars.
     pub classify_s: f64,
@@ -32,16 +35,22 @@ pub struct Timings {
     pub interval_s: f64,
     /// The search and the extraction (for the local method: the repair).
     pub search_s: f64,
+    /// Writing the outputs (the caller's).
     pub write_s: f64,
+    /// The whole run.
     pub total_s: f64,
 }
 
 /// The global method's crown beside the local one ([`Method::Local`] with `compare_global`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GlobalComparison {
+    /// The global method's exact alpha.
     pub alpha: f64,
+    /// Its crown's volume.
     pub volume: f64,
+    /// Its crown's faces.
     pub faces: usize,
+    /// Its crown's genus.
     pub genus: Option<i64>,
     /// Local volume over global volume.
     pub volume_ratio: f64,

@@ -1,6 +1,7 @@
 //! The crate's one error type: what [`crate::read_points`], [`crate::reconstruct`] and
 //! [`crate::Crown::write`] can fail with, each variant carrying the typed error of the stage
 //! that failed.
+#![warn(missing_docs)]
 
 use crate::alpha_search::NoValidAlpha;
 use crate::limits::ResourceError;

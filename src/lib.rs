@@ -4,23 +4,83 @@
 //!
 //! # One crown
 //!
-//! ```no_run
+//! ```
 //! # fn main() -> Result<(), crownshape::Error> {
-//! let cloud = crownshape::read_points("tree.laz")?;
+//! let cloud = crownshape::read_points("data/sample_tree.xyz")?; // .xyz .txt .csv .ply .las .laz
 //! let crown = crownshape::reconstruct_cloud(cloud, &crownshape::Params::default())?;
-//! crown.write("crown.ply")?; // the format by extension: .ply, .obj, .off
+//! let out = std::env::temp_dir().join("crownshape-doc-crown.ply");
+//! crown.write(&out)?; // the format by extension: .ply, .obj, .off
 //! println!("{} m^3, alpha {}", crown.volume(), crown.alpha());
+//! # assert!(crown.is_valid() && crown.volume() > 0.0);
+//! # std::fs::remove_file(&out).ok();
 //! # Ok(())
 //! # }
 //! ```
 //!
-//! [`reconstruct`] takes any points (`&[glam::DVec3]`); [`reconstruct_cloud`] also remembers
-//! the file for the report. [`Params`] chooses the backend, the method ([`Method::Global`] with
-//! its [`Search`] and [`Criterion`], or [`Method::Local`] with its [`LocalOptions`]), the
-//! threads, the limits and a progress callback. A [`Crown`] holds the mesh in the input's
-//! coordinates, its validity report ([`Crown::validity`]), volume, area, genus, alpha and how it
-//! was found; [`Crown::report`] is the JSON report of `crownshape reconstruct --report`. Every
-//! failure is one [`Error`]. `docs/LIBRARY.md` shows the common uses.
+//! [`reconstruct`] takes any points (`&[DVec3]`); [`reconstruct_cloud`] takes a read cloud,
+//! frees its points once triangulated and remembers the file for the report. [`Params`] chooses
+//! the backend, the method ([`Method::Global`] with its [`Search`] and [`Criterion`], or
+//! [`Method::Local`] with its [`LocalOptions`]), the threads, the limits and a progress
+//! callback. A [`Crown`] holds the mesh in the input's coordinates, its validity report
+//! ([`Crown::validity`]), volume, area, genus, alpha and how it was found; [`Crown::report`] is
+//! the JSON report of `crownshape reconstruct --report`. Every failure is one [`Error`].
+//!
+//! # The local method
+//!
+//! One alpha is set by the cloud's worst spot; the local method starts at a small `alpha0` and
+//! repairs each defect where it is, so the crown follows gaps and branches more tightly:
+//!
+//! ```
+//! # fn main() -> Result<(), crownshape::Error> {
+//! use crownshape::{Alpha0, LocalOptions, Method, Params};
+//! let cloud = crownshape::read_points("data/sample_tree.xyz")?;
+//! let params = Params::default().with_method(Method::Local {
+//!     options: LocalOptions { alpha0: Alpha0::DEFAULT, ..LocalOptions::default() },
+//!     compare_global: true,
+//! });
+//! let crown = crownshape::reconstruct_cloud(cloud, &params)?;
+//! let local = crown.local().expect("the local method's stats");
+//! let global = crown.global_comparison().expect("a valid global alpha");
+//! println!(
+//!     "alpha0 {}: {} cells added, {:.1} m^3 ({:.0}% of the global crown's)",
+//!     local.alpha0, local.added, crown.volume(), 100.0 * global.volume_ratio
+//! );
+//! // Every face carries its local alpha: alpha0, or more where the repair grew the crown.
+//! let alphas = crown.face_alpha().expect("per-face alphas");
+//! assert!(alphas.iter().all(|&a| a >= local.alpha0));
+//! # assert!(crown.is_valid() && global.volume_ratio < 1.0);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! # Reading the validity report
+//!
+//! A fixed alpha may not give a valid crown; [`Crown::validity`] counts every defect and names
+//! the first few, by input point index:
+//!
+//! ```
+//! # fn main() -> Result<(), crownshape::Error> {
+//! use crownshape::{Criterion, Defect, Method, Params, Search};
+//! let cloud = crownshape::read_points("data/sample_tree.xyz")?;
+//! let points = cloud.points.clone();
+//! let fixed = Method::Global { search: Search::Fixed(0.2), criterion: Criterion::default() };
+//! let crown = crownshape::reconstruct_cloud(cloud, &Params::default().with_method(fixed))?;
+//! let report = crown.validity();
+//! if !crown.is_valid() {
+//!     println!(
+//!         "{} uncovered points, {} non-manifold edges, {} non-manifold vertices",
+//!         report.uncovered_points, report.nonmanifold_edges, report.nonmanifold_vertices
+//!     );
+//!     for defect in &report.examples {
+//!         if let Defect::UncoveredPoint { point } = defect {
+//!             println!("point {point} at {} is outside the solid", points[*point as usize]);
+//!         }
+//!     }
+//! }
+//! # assert!(!crown.is_valid() && report.uncovered_points > 0);
+//! # Ok(())
+//! # }
+//! ```
 //!
 //! # The stages
 //!

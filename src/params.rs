@@ -1,5 +1,6 @@
 //! What a reconstruction is asked to do: [`Params`], checked by [`Params::validate`] before any
 //! work.
+#![warn(missing_docs)]
 
 use std::fmt;
 use std::sync::Arc;
@@ -79,7 +80,10 @@ pub enum Progress {
 #[non_exhaustive]
 pub enum Stage {
     /// Triangulating (and classifying) this many points.
-    Triangulate { points: usize },
+    Triangulate {
+        /// The input's points.
+        points: usize,
+    },
     /// The global method's search for alpha (reports fractions for the exact search).
     Search(Search),
     /// The local method's repair.

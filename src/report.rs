@@ -1,6 +1,7 @@
 //! The JSON run report (`--report FILE.json`), built from a [`Crown`]'s typed values: the
 //! manifold counts, the local method's stats and the interval are embedded (flattened where the
 //! keys sit at the top level), not copied field by field.
+#![warn(missing_docs)]
 
 use std::path::Path;
 
@@ -33,9 +34,13 @@ pub struct SearchReport {
 pub struct Report {
     /// The input file, as given; empty for points that came from no file.
     pub input: String,
+    /// The input's points, duplicates included.
     pub points: usize,
+    /// The input's distinct points.
     pub unique_points: usize,
+    /// `cgal` or `rust`.
     pub backend: String,
+    /// The global method's alpha; the local method's `alpha0`.
     pub alpha: f64,
     /// A squared alpha midway between the interior cells' largest squared circumradius and the
     /// exterior cells' smallest: CGAL's `Alpha_shape_3` at this squared alpha has exactly this
@@ -44,6 +49,7 @@ pub struct Report {
     pub alpha_squared: Option<f64>,
     /// The alpha interval `[A, B]` (None where [`crate::Params::report`] was off).
     pub interval: Option<Interval>,
+    /// How alpha was chosen.
     pub search: SearchReport,
     /// Whether the crown meets the criterion.
     pub valid: bool,
@@ -54,8 +60,11 @@ pub struct Report {
     pub manifold: ManifoldReport,
     /// Points on the boundary: the mesh's vertices.
     pub boundary_points: usize,
+    /// The enclosed volume.
     pub volume: f64,
+    /// The surface area.
     pub area: f64,
+    /// Seconds per stage.
     pub timings: Timings,
     /// What the local method did (`--method local`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -82,8 +91,11 @@ pub struct LocalReport {
 /// Faces whose local alpha lies in `[from, to]` (`from` exclusive but for the first bin).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct AlphaBin {
+    /// The bin's lower edge.
     pub from: f64,
+    /// The bin's upper edge.
     pub to: f64,
+    /// Faces in the bin.
     pub faces: usize,
 }
 

@@ -245,6 +245,26 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
             Ok(())
         })?;
     }
+    print_spectrum(&rows)?;
+    if !a.common.quiet {
+        match &found {
+            Some(f) => eprintln!(
+                "crownshape: {}: smallest valid alpha {} (exact search); every point covered from {}",
+                a.common.input.display(),
+                f.alpha,
+                extra[0]
+            ),
+            None => eprintln!(
+                "crownshape: {}: no valid alpha in the spectrum",
+                a.common.input.display()
+            ),
+        }
+    }
+    Ok(exit::code(exit::SUCCESS))
+}
+
+/// The spectrum's rows as a table on stdout.
+fn print_spectrum(rows: &[spectrum::SpectrumRow]) -> Result<()> {
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -261,7 +281,7 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
         "genus",
         "volume"
     )?;
-    for row in &rows {
+    for row in rows {
         writeln!(
             out,
             "{:>14.6} {:>5} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>5} {:>12.4}",
@@ -281,21 +301,7 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
         )?;
     }
     out.flush()?;
-    if !a.common.quiet {
-        match &found {
-            Some(f) => eprintln!(
-                "crownshape: {}: smallest valid alpha {} (exact search); every point covered from {}",
-                a.common.input.display(),
-                f.alpha,
-                extra[0]
-            ),
-            None => eprintln!(
-                "crownshape: {}: no valid alpha in the spectrum",
-                a.common.input.display()
-            ),
-        }
-    }
-    Ok(exit::code(exit::SUCCESS))
+    Ok(())
 }
 
 fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {

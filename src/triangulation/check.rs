@@ -28,14 +28,20 @@ use super::{Triangulation, NO_CELL};
 /// - the cells form a ball: `V - E + F - C == 1`.
 ///
 /// The error names the first violation found.
-pub fn check_invariants(t: &Triangulation, points: &[DVec3]) -> Result<(), String> {
-    check_lengths(t, points)?;
-    check_vertex_maps(t, points)?;
-    check_cells(t, points)?;
-    check_neighbours(t)?;
-    check_delaunay(t, points)?;
-    check_euler(t)
+pub fn check_invariants(t: &Triangulation, points: &[DVec3]) -> Result<(), InvariantViolation> {
+    check_lengths(t, points)
+        .and_then(|()| check_vertex_maps(t, points))
+        .and_then(|()| check_cells(t, points))
+        .and_then(|()| check_neighbours(t))
+        .and_then(|()| check_delaunay(t, points))
+        .and_then(|()| check_euler(t))
+        .map_err(InvariantViolation)
 }
+
+/// The first invariant a triangulation breaks, in words naming the cell, vertex or point.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("triangulation invariant violated: {0}")]
+pub struct InvariantViolation(pub String);
 
 fn check_lengths(t: &Triangulation, points: &[DVec3]) -> Result<(), String> {
     if t.vertex_of_point.len() != points.len() {
@@ -357,7 +363,7 @@ mod tests {
         let (mut t, p) = unit_tet();
         t.cells[0].swap(0, 1);
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("not positively oriented"), "{err}");
+        assert!(err.0.contains("not positively oriented"), "{err}");
     }
 
     #[test]
@@ -365,7 +371,7 @@ mod tests {
         let (mut t, p) = two_tets();
         t.neighbors[1][3] = NO_CELL;
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("does not have 0"), "{err}");
+        assert!(err.0.contains("does not have 0"), "{err}");
     }
 
     #[test]
@@ -378,12 +384,12 @@ mod tests {
         // ...and not to a vertex elsewhere.
         t.vertex_of_point[4] = 2;
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("point 4"), "{err}");
+        assert!(err.0.contains("point 4"), "{err}");
         // The vertex must name the first occurrence.
         t.vertex_of_point[4] = 1;
         t.point_of_vertex[1] = 4;
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("first occurrence"), "{err}");
+        assert!(err.0.contains("first occurrence"), "{err}");
     }
 
     #[test]
@@ -392,7 +398,7 @@ mod tests {
         let (t, mut p) = two_tets();
         p[4] = DVec3::new(0.3, 0.3, -0.1);
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("not Delaunay"), "{err}");
+        assert!(err.0.contains("not Delaunay"), "{err}");
     }
 
     #[test]
@@ -402,6 +408,6 @@ mod tests {
         t.vertex_of_point.push(4);
         t.point_of_vertex.push(4);
         let err = check_invariants(&t, &p).unwrap_err();
-        assert!(err.contains("belongs to no cell"), "{err}");
+        assert!(err.0.contains("belongs to no cell"), "{err}");
     }
 }

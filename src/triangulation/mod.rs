@@ -32,7 +32,7 @@ pub use cgal::{
     bench_cgal_alpha_shape, bench_cgal_delaunay, AlphaShapeTiming, CgalTriangulator, OptimalSolid,
     PARALLEL_MIN_POINTS,
 };
-pub use check::check_invariants;
+pub use check::{check_invariants, InvariantViolation};
 pub use rust::RustTriangulator;
 pub use tets::{canonical_tets, write_tets};
 
