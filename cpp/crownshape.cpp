@@ -21,7 +21,6 @@
 #include <CGAL/Alpha_shape_vertex_base_3.h>
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Spatial_lock_grid_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
@@ -87,7 +86,6 @@ using ExactAlphaCb =
 using ExactAlphaDelaunay = CGAL::Delaunay_triangulation_3<
     K, CGAL::Triangulation_data_structure_3<ExactAlphaVb, ExactAlphaCb>>;
 using ExactAlphaShape = CGAL::Alpha_shape_3<ExactAlphaDelaunay, CGAL::Tag_true>;
-using EK = CGAL::Exact_predicates_exact_constructions_kernel;
 
 using IndexedPoints = std::vector<std::pair<Point, Index>>;
 using Clock = std::chrono::steady_clock;
@@ -239,31 +237,6 @@ void for_range(std::uint32_t threads, std::size_t n, const F& body) {
   });
 }
 
-// The squared circumradius of a cell, accurate whatever its shape. The kernel's double
-// construction is accurate to a few ulps for a well-shaped cell, but for a nearly flat one (four
-// points of a decimal grid on one plane, non-coplanar only after rounding to binary) its
-// determinant loses every digit: the result then depends on the vertex order, can be +inf or NaN,
-// and disagrees with the exact value by any amount. Such cells (volume tiny against the product of
-// their edge lengths) are recomputed with exact arithmetic and rounded to double.
-double accurate_squared_radius(const Point& p0, const Point& p1, const Point& p2, const Point& p3) {
-  const double ax = p1.x() - p0.x(), ay = p1.y() - p0.y(), az = p1.z() - p0.z();
-  const double bx = p2.x() - p0.x(), by = p2.y() - p0.y(), bz = p2.z() - p0.z();
-  const double cx = p3.x() - p0.x(), cy = p3.y() - p0.y(), cz = p3.z() - p0.z();
-  const double det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
-  const double scale = std::sqrt((ax * ax + ay * ay + az * az) * (bx * bx + by * by + bz * bz) *
-                                 (cx * cx + cy * cy + cz * cz));
-  // |det| / scale is the cell's volume against the box of its edges; below 1e-6 the double
-  // determinant may have lost more than ten of its sixteen digits.
-  if (std::isfinite(scale) && std::abs(det) > 1e-6 * scale) {
-    const double r = CGAL::squared_radius(p0, p1, p2, p3);
-    if (std::isfinite(r)) return r;
-  }
-  const auto e = [](const Point& p) { return EK::Point_3(p.x(), p.y(), p.z()); };
-  const EK::FT r = CGAL::squared_radius(e(p0), e(p1), e(p2), e(p3));
-  const double d = CGAL::to_double(CGAL::exact(r));
-  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
-}
-
 // Where CGAL's cells lie, noted by one walk of its container: runs of cells at consecutive
 // addresses (its blocks are arrays of cells; treegraph's 615,000 cells lie in under 800 runs),
 // finite or infinite. A finite cell's id is its place in the walk, so the id of the cell at an
@@ -361,7 +334,7 @@ class CellRuns {
 // - the cells are to be sorted by that vertex tuple (a counting sort, prepared here).
 // None of this depends on the order in which CGAL created or iterates its cells. `export_into`
 // then sorts the cells into the Rust side's array and writes the rest in that order, renumbering
-// the neighbours and computing the radii.
+// the neighbours. (The radii are computed on the Rust side, from the exported arrays.)
 template <class Dt>
 void extract_canonical(std::unique_ptr<Dt> dt, std::vector<Index> first_of, std::uint32_t threads,
                        TriangulationExport& out) {
@@ -498,15 +471,13 @@ std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
   return out;
 }
 
-void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
-                 rust::Slice<std::uint32_t> vertex_of_point,
+void export_into(TriangulationExport& t, rust::Slice<std::uint32_t> vertex_of_point,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
-                 rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius) {
+                 rust::Slice<std::uint32_t> neighbors) {
   const std::size_t nc = t.num_cells_;
   const std::size_t nv = t.point_of_vertex.size();
-  if (vertex_of_point.size() != t.vertex_of_point.size() ||
-      xyz.size() != 3 * t.vertex_of_point.size() || point_of_vertex.size() != nv ||
-      cells.size() != 4 * nc || neighbors.size() != 4 * nc || sq_circumradius.size() != nc) {
+  if (vertex_of_point.size() != t.vertex_of_point.size() || point_of_vertex.size() != nv ||
+      cells.size() != 4 * nc || neighbors.size() != 4 * nc) {
     throw std::runtime_error("export_into: the output arrays do not have the triangulation's sizes");
   }
   std::copy(t.vertex_of_point.begin(), t.vertex_of_point.end(), vertex_of_point.begin());
@@ -549,16 +520,9 @@ void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) new_id[order[k]] = static_cast<Index>(k);
   });
-  const auto point = [&](Index v) {
-    const std::size_t i = 3 * static_cast<std::size_t>(t.point_of_vertex[v]);
-    return Point(xyz[i], xyz[i + 1], xyz[i + 2]);
-  };
-  // In canonical order: the radius, the neighbours renumbered.
+  // In canonical order: the neighbours renumbered.
   for_range(t.threads, nc, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
-      const std::array<Index, 4>& v = sorted[k];
-      // From the canonical vertex order, so a radius never depends on the thread count.
-      sq_circumradius[k] = accurate_squared_radius(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
       const std::array<Index, 4>& nb = t.neighbors[order[k]];
       for (int i = 0; i < 4; ++i) neighbors[4 * k + i] = nb[i] == kNone ? kNone : new_id[nb[i]];
     }

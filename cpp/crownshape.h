@@ -52,19 +52,19 @@ class TriangulationExport {
 
 // The 3D Delaunay triangulation of the n points `xyz` (interleaved x, y, z; 3n values), built by
 // CGAL's sequential triangulation when `insert_threads` <= 1 and by its parallel one (TBB) with
-// `insert_threads` threads otherwise; the export (reading the cells out, sorting them, the radii)
-// runs on `export_threads` threads. The export is canonical, the same for any thread counts; see
+// `insert_threads` threads otherwise; the export (reading the cells out, sorting them) runs on
+// `export_threads` threads. The export is canonical, the same for any thread counts; see
 // `export` in cgal.rs for the layout.
 std::unique_ptr<TriangulationExport> triangulate(rust::Slice<const double> xyz,
                                                  std::uint32_t insert_threads,
                                                  std::uint32_t export_threads);
 
-// Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell),
-// computing the squared radii from the same `xyz`, and frees `t`'s vectors.
-void export_into(TriangulationExport& t, rust::Slice<const double> xyz,
-                 rust::Slice<std::uint32_t> vertex_of_point,
+// Writes `t` into the given arrays (sized by the Rust side from `t`'s counts; 4 ids per cell) and
+// frees `t`'s vectors. The squared radii are not computed here: the Rust side computes them from
+// these arrays (`radius::squared_circumradii`), for both backends alike.
+void export_into(TriangulationExport& t, rust::Slice<std::uint32_t> vertex_of_point,
                  rust::Slice<std::uint32_t> point_of_vertex, rust::Slice<std::uint32_t> cells,
-                 rust::Slice<std::uint32_t> neighbors, rust::Slice<double> sq_circumradius);
+                 rust::Slice<std::uint32_t> neighbors);
 
 // The REGULAR facets of CGAL's own alpha shape (REGULARIZED mode) at squared alpha `sq_alpha`, as
 // triples of input indices (first occurrence of each point), ascending within, triples sorted,

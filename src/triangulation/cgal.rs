@@ -4,13 +4,17 @@
 //! One bridge call builds the whole triangulation and returns it as flat arrays; C++ exceptions
 //! arrive as `Err`. With more than one thread (and a cloud of at least [`PARALLEL_MIN_POINTS`]
 //! points) CGAL's parallel triangulation over TBB builds it; the export (reading the cells out,
-//! sorting them, the radii) uses the threads at any size. It is canonical, so the
-//! [`Triangulation`] is the same, bit for bit, for every thread count. Without the `cgal` feature
+//! sorting them) uses the threads at any size. It is canonical, so the [`Triangulation`] is the
+//! same, bit for bit, for every thread count. The squared radii are not computed in C++: the Rust
+//! side computes them from the exported arrays with
+//! [`squared_circumradii`](super::radius::squared_circumradii), as the Rust backend does. Without the `cgal` feature
 //! the bridge is not compiled and every entry point reports
 //! [`TriangulationError::BackendUnavailable`].
 
 use glam::DVec3;
 
+#[cfg(feature = "cgal")]
+use super::radius::squared_circumradii;
 use super::{default_threads, Triangulation, TriangulationError, Triangulator};
 
 const BACKEND: &str = "cgal";
@@ -66,17 +70,14 @@ mod ffi {
             insert_threads: u32,
             export_threads: u32,
         ) -> Result<UniquePtr<TriangulationExport>>;
-        /// Writes the triangulation into arrays sized from its counts (four ids per cell),
-        /// computes the squared radii from the same `xyz`, and frees the export; see `export`
-        /// below for the layout.
+        /// Writes the triangulation into arrays sized from its counts (four ids per cell) and
+        /// frees the export; see `export` below for the layout.
         fn export_into(
             t: Pin<&mut TriangulationExport>,
-            xyz: &[f64],
             vertex_of_point: &mut [u32],
             point_of_vertex: &mut [u32],
             cells: &mut [u32],
             neighbors: &mut [u32],
-            sq_circumradius: &mut [f64],
         ) -> Result<()>;
         fn alpha_shape_regular_facets(xyz: &[f64], sq_alpha: f64) -> Result<Vec<u32>>;
         fn bench_delaunay(xyz: &[f64], threads: u32) -> Result<f64>;
@@ -145,7 +146,8 @@ impl Triangulator for CgalTriangulator {
         let xyz = interleave(points);
         let mut raw =
             ffi::triangulate(&xyz, insert_threads, export_threads).map_err(backend_error)?;
-        export(raw.pin_mut(), &xyz)
+        drop(xyz);
+        export(raw.pin_mut(), points)
     }
 
     #[cfg(not(feature = "cgal"))]
@@ -299,11 +301,13 @@ fn backend_error(err: cxx::Exception) -> TriangulationError {
 /// - every cell starts with its smallest vertex, then the smallest of the other three (an even
 ///   permutation of CGAL's order, so still positively oriented), and the cells are sorted by that
 ///   tuple, their neighbours renumbered to match;
-/// - `sq_circumradius` is `CGAL::squared_radius` of the vertices in that order.
+/// - `sq_circumradius` is [`squared_circumradii`](super::radius::squared_circumradii) of the
+///   vertices in that order, computed here from `points` (the cloud CGAL triangulated) after the
+///   bridge call, on rayon's threads, exactly as the Rust backend computes it.
 #[cfg(feature = "cgal")]
 fn export(
     mut raw: std::pin::Pin<&mut ffi::TriangulationExport>,
-    xyz: &[f64],
+    points: &[DVec3],
 ) -> Result<Triangulation, TriangulationError> {
     let dimension = raw.dimension();
     let nv = raw.num_vertices();
@@ -312,22 +316,21 @@ fn export(
     }
     let nc = raw.num_cells();
     let mut t = Triangulation {
-        vertex_of_point: vec![0; xyz.len() / 3],
+        vertex_of_point: vec![0; points.len()],
         point_of_vertex: vec![0; nv],
         cells: vec![[0; 4]; nc],
         neighbors: vec![[0; 4]; nc],
-        sq_circumradius: vec![0.0; nc],
+        sq_circumradius: Vec::new(),
     };
     ffi::export_into(
         raw.as_mut(),
-        xyz,
         &mut t.vertex_of_point,
         &mut t.point_of_vertex,
         t.cells.as_flattened_mut(),
         t.neighbors.as_flattened_mut(),
-        &mut t.sq_circumradius,
     )
     .map_err(backend_error)?;
+    t.sq_circumradius = squared_circumradii(&t.cells, &t.point_of_vertex, points);
     Ok(t)
 }
 

@@ -1,18 +1,18 @@
-//! Squared circumradii of cells, accurate whatever the cell's shape, the same in every backend.
-//!
-//! [`squared_circumradius`] follows the rule of the CGAL backend's `accurate_squared_radius`
-//! (`cpp/crownshape.cpp`), so both backends return the same value, bit for bit, for the same cell
-//! in the same (canonical) vertex order:
+//! Squared circumradii of cells, accurate whatever the cell's shape: the one place both backends
+//! compute them. Each backend hands its canonical cells to [`squared_circumradii`] (the CGAL
+//! backend after the bridge returns its arrays, the pure-Rust one after its own export), so the
+//! two return the same value, bit for bit, for the same cell in the same (canonical) vertex order,
+//! on any number of threads. The rule, [`squared_circumradius`]:
 //!
 //! - a well-shaped cell gets CGAL's double formula `squared_radiusC3` ([`kernel_squared_radius`]),
 //!   accurate to a few ulps;
 //! - a nearly flat cell ([`is_nearly_flat`]: `|det| <= 1e-6 |a| |b| |c|` for the edge vectors
 //!   `a, b, c` from the first vertex, in doubles), or one whose double formula is not finite, gets
-//!   the exact value rounded to the nearest double ([`exact_squared_circumradius`]), which is what
-//!   CGAL's `Epeck` followed by `to_double` gives. For such a cell the double determinant has lost
-//!   most of its digits: the double formula depends on the vertex order, is off by any amount, and
-//!   can be `+inf` where the true radius is small (four points of a decimal grid on one plane are
-//!   only non-coplanar after rounding to binary).
+//!   the exact value rounded to the nearest double ([`exact_squared_circumradius`]), as CGAL's
+//!   exact-constructions kernel followed by `to_double` would give it. For such a cell the double
+//!   determinant has lost most of its digits: the double formula depends on the vertex order, is
+//!   off by any amount, and can be `+inf` where the true radius is small (four points of a decimal
+//!   grid on one plane are only non-coplanar after rounding to binary).
 //!
 //! The exact evaluation needs no epsilon: the twelve coordinates are integers times `2^e` for the
 //! smallest exponent `e` among them, so the circumcentre numerator and the determinant are exact
@@ -22,10 +22,28 @@
 use std::cmp::Ordering;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
-/// The conditioning threshold of the CGAL backend: below this ratio of `|det|` to the product of
+/// The conditioning threshold of [`is_nearly_flat`]: below this ratio of `|det|` to the product of
 /// the edge lengths, the double determinant may have lost more than ten of its sixteen digits.
 pub const FLATNESS_THRESHOLD: f64 = 1e-6;
+
+/// The squared circumradius of every cell, in the order of `cells`, by [`squared_circumradius`] of
+/// its vertices in the order given: `points[point_of_vertex[v]]` for each vertex id `v`. Both
+/// backends call it on their canonical cells (each starting at its smallest vertex), so a radius
+/// depends only on the cell, never on the backend or the thread count; runs on rayon's threads.
+///
+/// Panics if a vertex id or a point index is out of range.
+pub fn squared_circumradii(
+    cells: &[[u32; 4]],
+    point_of_vertex: &[u32],
+    points: &[DVec3],
+) -> Vec<f64> {
+    cells
+        .par_iter()
+        .map(|c| squared_circumradius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
+        .collect()
+}
 
 /// The squared circumradius of the cell `p`, accurate for every shape: the double formula for a
 /// well-shaped cell, the exact value rounded to nearest for a nearly flat one (see the module
@@ -43,7 +61,7 @@ pub fn squared_circumradius(p: [DVec3; 4]) -> f64 {
 
 /// Whether the cell takes the exact path of [`squared_circumradius`]: `|det| <= 1e-6 |a| |b| |c|`
 /// (or the product of the lengths is not finite), `a, b, c = p1 - p0, p2 - p0, p3 - p0`, every
-/// operation in doubles in the order of `accurate_squared_radius` in `cpp/crownshape.cpp`.
+/// operation in doubles, in this order (the radii of both backends depend on it, bit for bit).
 pub fn is_nearly_flat([p0, p1, p2, p3]: [DVec3; 4]) -> bool {
     let (ax, ay, az) = (p1.x - p0.x, p1.y - p0.y, p1.z - p0.z);
     let (bx, by, bz) = (p2.x - p0.x, p2.y - p0.y, p2.z - p0.z);

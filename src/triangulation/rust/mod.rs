@@ -14,9 +14,10 @@
 //!   input order, each cell rotated by an even permutation to start at its smallest vertex and
 //!   then the smallest of the rest, the cells sorted by vertex tuple. So the two backends return
 //!   the same arrays, not only the same tetrahedra.
-//! - Squared circumradii by [`squared_circumradius`](super::radius::squared_circumradius) from
+//! - Squared circumradii by [`squared_circumradii`](super::radius::squared_circumradii) from
 //!   that canonical vertex order: CGAL's double formula for well-shaped cells, the exact value for
-//!   nearly flat ones, the CGAL backend's rule, so the radii are the same bit for bit.
+//!   nearly flat ones. The CGAL backend calls the same function on the same arrays, so the radii
+//!   are the same bit for bit.
 
 mod delaunay;
 mod sort;
@@ -28,7 +29,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::predicates::compare_xyz;
-use super::radius::squared_circumradius;
+use super::radius::squared_circumradii;
 use super::{Triangulation, TriangulationError, Triangulator, NO_CELL};
 use delaunay::{Delaunay, LowerDimensional};
 
@@ -109,10 +110,7 @@ fn triangulate(points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
     let (cells, neighbors) = canonical_cells(cells, neighbors, &canonical_id);
     drop(canonical_id);
 
-    let sq_circumradius = cells
-        .par_iter()
-        .map(|c| squared_circumradius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
-        .collect();
+    let sq_circumradius = squared_circumradii(&cells, &point_of_vertex, points);
     Ok(Triangulation {
         vertex_of_point,
         point_of_vertex,
