@@ -1,7 +1,8 @@
 //! The pure-Rust backend against CGAL: both must return the same canonical tetrahedra (an
 //! equality, not a tolerance) on seeded random clouds, degenerate sets, duplicates, georeferenced
 //! offsets and every real scan, with the same vertex mapping, and in fact the same exported
-//! arrays with the same squared radii bit for bit; both results pass the invariant checker,
+//! arrays with the same squared radii bit for bit (both backends compute them with
+//! `radius::squared_circumradii` from their exported arrays); both results pass the invariant checker,
 //! including the perturbed Delaunay property. On every shared scan both give the same crown. The comparisons need the `cgal` feature;
 //! the tests at the end run without CGAL.
 //!

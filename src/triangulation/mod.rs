@@ -55,7 +55,8 @@ pub struct Triangulation {
     pub cells: Vec<[u32; 4]>,
     /// `neighbors[c][i]` is the cell across the facet opposite vertex `i` of cell `c`, or [`NO_CELL`].
     pub neighbors: Vec<[u32; 4]>,
-    /// Squared circumradius of every finite cell, as computed by the backend's kernel.
+    /// Squared circumradius of every finite cell, from its vertices in the order of `cells`:
+    /// [`radius::squared_circumradii`], the same function for both backends.
     pub sq_circumradius: Vec<f64>,
 }
 
