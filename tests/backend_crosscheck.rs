@@ -140,6 +140,7 @@ fn rust_backend_on_synthetic_sets() {
 
 /// `crownshape triangulate --backend rust --tets F` writes the canonical tetrahedra; with CGAL
 /// the file is byte for byte the one `--backend cgal` writes.
+#[cfg(feature = "cli")]
 #[test]
 fn cli_writes_the_same_tets() {
     let input = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/sample_tree.xyz");

@@ -1,5 +1,5 @@
 //! The binary as a user runs it: outputs, report, stdout/stderr discipline, exit codes.
-#![cfg(feature = "cgal")]
+#![cfg(all(feature = "cgal", feature = "cli"))]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -6,7 +6,7 @@
 //! Every case is built in code in a temporary folder. With `CROWNSHAPE_HOSTILE_TABLE=path` the
 //! test also writes the table of cases (exit code and first line of the message) as markdown to
 //! `path`; `tests/hostile_table.sh` puts it into docs/HOSTILE.md.
-#![cfg(feature = "cgal")]
+#![cfg(all(feature = "cgal", feature = "cli"))]
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

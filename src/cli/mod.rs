@@ -96,9 +96,10 @@ pub fn exit_code_for(err: &anyhow::Error) -> u8 {
             return exit::BAD_INPUT;
         }
         if let Some(t) = cause.downcast_ref::<TriangulationError>() {
-            return match t {
-                TriangulationError::Backend { .. } => exit::INTERNAL,
-                _ => exit::BAD_INPUT,
+            return if t.is_bad_input() {
+                exit::BAD_INPUT
+            } else {
+                exit::INTERNAL
             };
         }
     }

@@ -84,9 +84,11 @@ pub fn reporter(quiet: bool) -> impl Fn(Progress) + Send + Sync + 'static {
         match event {
             Progress::Started(stage) => {
                 let message = stage.describe();
-                *current = Some(match stage {
-                    Stage::Search(_) => Indicator::bar(quiet, &message),
-                    _ => Indicator::spinner(quiet, &message),
+                // The search reports fractions; the other stages cannot.
+                *current = Some(if matches!(stage, Stage::Search(_)) {
+                    Indicator::bar(quiet, &message)
+                } else {
+                    Indicator::spinner(quiet, &message)
                 });
             }
             Progress::Fraction(f) => {

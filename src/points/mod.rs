@@ -250,7 +250,10 @@ fn check_content(path: &Path, bytes: &[u8], format: Format) -> Result<(), ReadEr
         (Format::Las | Format::Laz, Content::Binary(_) | Content::Other) => {
             "is not LAS/LAZ: it does not start with the signature 'LASF'".to_string()
         }
-        _ => return Ok(()),
+        // The content the extension promises.
+        (Format::Text, Content::Other)
+        | (Format::Ply, Content::Ply)
+        | (Format::Las | Format::Laz, Content::Las) => return Ok(()),
     };
     Err(ReadError::FormatMismatch {
         path: path.to_path_buf(),
