@@ -3,7 +3,6 @@
 //! unless `CROWNSHAPE_REQUIRE_DATA=1`.
 #![cfg(feature = "cgal")]
 
-use std::path::PathBuf;
 use std::time::Instant;
 
 use crownshape::synthetic::SplitMix64;
@@ -13,27 +12,15 @@ use crownshape::triangulation::{
 };
 use glam::DVec3;
 
+mod common;
+
 /// Plain-text scans: the first three whitespace-separated numbers of every line; a line whose first
 /// field is not a number (a header such as `X Y Z`) is skipped. (A stand-in until the `points`
 /// readers exist.)
 fn load(name: &str) -> Option<Vec<DVec3>> {
-    let dir = std::env::var_os("CROWNSHAPE_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    let path = dir.join(name);
-    let text = match std::fs::read_to_string(&path) {
-        Ok(text) => text,
-        Err(err) => {
-            if std::env::var("CROWNSHAPE_REQUIRE_DATA").as_deref() == Ok("1") {
-                panic!(
-                    "CROWNSHAPE_REQUIRE_DATA=1 but {} is unreadable: {err}",
-                    path.display()
-                );
-            }
-            eprintln!("skipping: {} is unreadable ({err})", path.display());
-            return None;
-        }
-    };
+    let path = common::data::scan(name)?;
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|err| panic!("{} is unreadable: {err}", path.display()));
     let mut points = Vec::new();
     for (line_no, line) in text.lines().enumerate() {
         let mut fields = line.split_whitespace().map(str::parse::<f64>);

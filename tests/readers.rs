@@ -4,31 +4,15 @@
 //! The folder is `$CROWNSHAPE_DATA`, else `../shared/data` beside the crate. When it is missing the
 //! tests print a notice and pass, unless `CROWNSHAPE_REQUIRE_DATA=1`, when they fail.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use crownshape::points::{read_points, recentre, Format, PointCloud};
 use glam::DVec3;
 
-/// The scans folder, or `None` after a notice when it is missing (and not required).
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CROWNSHAPE_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CROWNSHAPE_REQUIRE_DATA").as_deref() != Ok("1"),
-        "CROWNSHAPE_REQUIRE_DATA=1 but the scans folder {} is missing",
-        dir.display()
-    );
-    eprintln!(
-        "skipping: no scans folder at {} (set CROWNSHAPE_DATA)",
-        dir.display()
-    );
-    None
-}
+mod common;
+
+use common::data::data_dir;
 
 /// Reads one scan, checks its point count and format, and prints the read time.
 fn read_scan(name: &str, count: usize, format: Format) -> Option<PointCloud> {

@@ -1,23 +1,20 @@
 //! What the criterion benches share: finding the real scans and the backends this build has.
 
-use std::path::PathBuf;
-
 use crownshape::points::{read_points, recentre};
 use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::Backend;
 use glam::DVec3;
 
-/// `$CROWNSHAPE_DATA`, else `../shared/data` beside the repository.
-pub fn data_dir() -> PathBuf {
-    std::env::var_os("CROWNSHAPE_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
-}
+// The one data-folder lookup, shared with the integration tests.
+#[path = "../../tests/common/data.rs"]
+#[allow(dead_code)]
+mod data;
 
 /// The scan `name`'s points, recentred as the pipeline does; `None` (with a notice) when the
-/// file is not there.
+/// scans folder or the file is not there. A missing folder fails under `CROWNSHAPE_REQUIRE_DATA=1`
+/// ([`data::data_dir`]).
 pub fn scan(name: &str) -> Option<Vec<DVec3>> {
-    let path = data_dir().join(name);
+    let path = data::data_dir()?.join(name);
     if !path.is_file() {
         eprintln!("skipping {name}: not found at {}", path.display());
         return None;
