@@ -18,9 +18,14 @@ use anyhow::{bail, Context, Result};
 use crownshape::alpha_search::{Alpha0, Criterion, LocalOptions};
 use crownshape::pipeline::{prepare, Prepared, Search};
 use crownshape::points::read_points;
-use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::{alpha_shape_optimal_solid, Backend};
 use glam::DVec3;
+
+// The library's seeded generator (crate-private there), shared by path.
+#[path = "../src/synthetic.rs"]
+mod synthetic;
+
+use synthetic::SplitMix64;
 
 /// Half-width of the uniform jitter, metres.
 const JITTER: f64 = 0.0005;

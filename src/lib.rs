@@ -16,5 +16,5 @@ pub mod manifold;
 pub mod output;
 pub mod pipeline;
 pub mod points;
-pub mod synthetic;
+mod synthetic;
 pub mod triangulation;

@@ -1,5 +1,12 @@
-//! A seeded generator for reproducible synthetic clouds: tests, benchmarks and fuzz seeds use it
-//! instead of a `rand` dependency, so a failing case is named by its seed alone.
+//! A seeded generator: the Rust triangulator's reproducible insertion shuffle
+//! (`triangulation::rust::sort`), and the synthetic clouds of the unit tests, integration tests,
+//! benches and examples, instead of a `rand` dependency, so a failing case is named by its seed
+//! alone.
+//!
+//! Crate-private: not part of the library's API. The integration tests (`tests/common/mod.rs`),
+//! the benches (`benches/common/mod.rs`) and the examples include this one file with `#[path]`;
+//! each uses a subset of it, hence the `dead_code` allowance.
+#![allow(dead_code)]
 
 use glam::DVec3;
 
@@ -46,10 +53,11 @@ impl SplitMix64 {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
     #[test]
     fn streams_are_reproducible_and_in_range() {
+        // Imported here, not at the module's top: a bench that includes this file by `#[path]`
+        // drops the test and would find the import unused.
+        use super::SplitMix64;
         let (mut a, mut b) = (SplitMix64(5), SplitMix64(5));
         for _ in 0..1000 {
             assert_eq!(a.next_u64(), b.next_u64());

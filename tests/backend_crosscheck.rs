@@ -12,7 +12,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use crownshape::synthetic::SplitMix64;
+use common::synthetic::SplitMix64;
 use crownshape::triangulation::{check_invariants, RustTriangulator, Triangulator};
 use glam::DVec3;
 

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use crownshape::synthetic::SplitMix64;
+use common::synthetic::SplitMix64;
 use crownshape::triangulation::{
     alpha_shape_regular_facets, canonical_tets, check_invariants, CgalTriangulator, Triangulation,
     Triangulator, NO_CELL,

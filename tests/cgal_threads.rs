@@ -11,8 +11,8 @@ mod common;
 use std::time::Instant;
 
 use common::data::scan;
+use common::synthetic::SplitMix64;
 use crownshape::points::{read_points, recentre};
-use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::{
     bench_cgal_alpha_shape, bench_cgal_delaunay, check_invariants, CgalTriangulator, Triangulation,
     Triangulator,

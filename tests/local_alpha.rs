@@ -16,8 +16,8 @@ use crownshape::triangulation::Backend;
 mod scans {
     use super::*;
     use common::data::scan;
+    use common::synthetic::SplitMix64;
     use crownshape::points::read_points;
-    use crownshape::synthetic::SplitMix64;
     use crownshape::triangulation::alpha_shape_optimal_solid;
     use glam::DVec3;
 

@@ -6,7 +6,7 @@ use std::collections::{BTreeSet, HashMap};
 use std::time::Instant;
 
 use common::self_intersection::*;
-use crownshape::synthetic::SplitMix64;
+use common::synthetic::SplitMix64;
 use glam::DVec3;
 
 // ---------------------------------------------------------------------------

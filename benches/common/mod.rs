@@ -1,7 +1,6 @@
 //! What the criterion benches share: finding the real scans and the backends this build has.
 
 use crownshape::points::{read_points, recentre};
-use crownshape::synthetic::SplitMix64;
 use crownshape::triangulation::Backend;
 use glam::DVec3;
 
@@ -9,6 +8,12 @@ use glam::DVec3;
 #[path = "../../tests/common/data.rs"]
 #[allow(dead_code)]
 mod data;
+
+// The library's seeded generator (crate-private there), shared by path.
+#[path = "../../src/synthetic.rs"]
+mod synthetic;
+
+use synthetic::SplitMix64;
 
 /// The scan `name`'s points, recentred as the pipeline does; `None` (with a notice) when the
 /// scans folder or the file is not there. A missing folder fails under `CROWNSHAPE_REQUIRE_DATA=1`

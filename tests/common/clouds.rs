@@ -1,6 +1,6 @@
 //! Seeded synthetic clouds for tests that need many varied inputs.
 
-use crownshape::synthetic::SplitMix64;
+use super::synthetic::SplitMix64;
 use glam::DVec3;
 
 /// How many kinds [`cloud`] makes.

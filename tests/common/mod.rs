@@ -6,3 +6,6 @@ pub mod crown_check;
 pub mod data;
 pub mod mesh_check;
 pub mod self_intersection;
+// The library's seeded generator (crate-private there), shared by path: one file, no copy.
+#[path = "../../src/synthetic.rs"]
+pub mod synthetic;
