@@ -13,6 +13,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+mod common;
+
+use common::las::las_bytes;
+
 /// The bytes every case's output file holds before the run.
 const OLD_OUTPUT: &[u8] = b"ply\nformat ascii 1.0\ncomment an earlier good result\nend_header\n";
 
@@ -117,39 +121,6 @@ fn ply_ascii(points: &[[f64; 3]], declared: usize) -> Vec<u8> {
     out.into_bytes()
 }
 
-/// A LAS (or, `compressed`, LAZ) file of `points`, written by the `las` crate.
-fn las_bytes(points: &[[f64; 3]], compressed: bool) -> Vec<u8> {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join(if compressed { "a.laz" } else { "a.las" });
-    let mut builder = las::Builder::from((1, 2));
-    builder.point_format = las::point::Format::new(1).unwrap();
-    builder.point_format.is_compressed = compressed;
-    let t = |offset| las::Transform {
-        scale: 0.001,
-        offset,
-    };
-    builder.transforms = las::Vector {
-        x: t(0.0),
-        y: t(0.0),
-        z: t(0.0),
-    };
-    let mut writer = las::Writer::from_path(&path, builder.into_header().unwrap()).unwrap();
-    for p in points {
-        writer
-            .write_point(las::Point {
-                x: p[0],
-                y: p[1],
-                z: p[2],
-                gps_time: Some(1.0),
-                ..Default::default()
-            })
-            .unwrap();
-    }
-    writer.close().unwrap();
-    drop(writer);
-    std::fs::read(&path).unwrap()
-}
-
 /// Overwrites the LAS header's legacy point count (bytes 107..111).
 fn set_las_count(mut bytes: Vec<u8>, count: u32) -> Vec<u8> {
     bytes[107..111].copy_from_slice(&count.to_le_bytes());
@@ -160,8 +131,8 @@ fn cases() -> Vec<Case> {
     let good = good_points(400, [0.0; 3]);
     let geo = good_points(400, [512_345.0, 5_123_456.0, 0.0]);
     let good_text = text(&good);
-    let las = las_bytes(&good, false);
-    let laz = las_bytes(&good, true);
+    let las = las_bytes(&good, (1, 2), [0.0; 3], false);
+    let laz = las_bytes(&good, (1, 2), [0.0; 3], true);
     let mut cases = vec![
         // The format and the file system.
         Case {

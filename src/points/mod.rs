@@ -22,8 +22,6 @@ mod error;
 mod las;
 mod ply;
 mod recentre;
-#[cfg(test)]
-mod robustness;
 mod text;
 mod validate;
 

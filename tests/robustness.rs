@@ -2,15 +2,21 @@
 //!
 //! Each sample file is written in memory, then copies with a few random bytes overwritten (often
 //! in the header) and some cut short are read back. The one known escape is the `laz` decoder,
-//! which asserts on corrupt compressed data; [`guard`](super::guard) turns that into
+//! which asserts on corrupt compressed data; the readers' guard turns that into
 //! [`ReadError::ParserPanicked`], and these tests check that nothing else ever needs it.
+//!
+//! Only the public reader API is used; the LAS files come from the helper `hostile.rs` uses too.
 
 use std::path::Path;
 
 use glam::DVec3;
 
-use super::{read_points, ReadError};
-use crate::synthetic::SplitMix64;
+use crownshape::points::{read_points, ReadError};
+
+mod common;
+
+use common::las::las_bytes;
+use common::synthetic::SplitMix64;
 
 fn sample_points(n: usize) -> Vec<DVec3> {
     (0..n)
@@ -25,33 +31,10 @@ fn sample_points(n: usize) -> Vec<DVec3> {
         .collect()
 }
 
-fn las_bytes(dir: &Path, name: &str, n: usize) -> Vec<u8> {
-    let path = dir.join(name);
-    let mut builder = las::Builder::from((1, 4));
-    builder.point_format = las::point::Format::new(1).unwrap();
-    let t = |offset| las::Transform {
-        scale: 0.001,
-        offset,
-    };
-    builder.transforms = las::Vector {
-        x: t(5e5),
-        y: t(5e6),
-        z: t(0.0),
-    };
-    let mut writer = las::Writer::from_path(&path, builder.into_header().unwrap()).unwrap();
-    for p in sample_points(n) {
-        let point = las::Point {
-            x: p.x,
-            y: p.y,
-            z: p.z,
-            gps_time: Some(2.0),
-            ..Default::default()
-        };
-        writer.write_point(point).unwrap();
-    }
-    writer.close().unwrap();
-    drop(writer);
-    std::fs::read(&path).unwrap()
+/// The LAS (or, `compressed`, LAZ) file the damage starts from: 500 georeferenced points.
+fn good_las(compressed: bool) -> Vec<u8> {
+    let points: Vec<[f64; 3]> = sample_points(500).iter().map(|p| p.to_array()).collect();
+    las_bytes(&points, (1, 4), [5e5, 5e6, 0.0], compressed)
 }
 
 fn ply_bytes(binary: bool) -> Vec<u8> {
@@ -145,7 +128,7 @@ fn damaged_text_and_ply_files_are_errors_not_panics() {
 #[test]
 fn damaged_las_files_are_errors_not_panics() {
     let dir = tempfile::tempdir().unwrap();
-    let good = las_bytes(dir.path(), "good.las", 500);
+    let good = good_las(false);
     let panics = mutate_and_read(dir.path(), "m.las", &good, 300, 12);
     assert!(panics.is_empty(), "{panics:?}");
 }
@@ -153,7 +136,7 @@ fn damaged_las_files_are_errors_not_panics() {
 #[test]
 fn damaged_laz_files_are_errors_and_only_the_laz_decoder_panics() {
     let dir = tempfile::tempdir().unwrap();
-    let good = las_bytes(dir.path(), "good.laz", 500);
+    let good = good_las(true);
     let panics = mutate_and_read(dir.path(), "m.laz", &good, 300, 13);
     // laz 0.13 asserts in its arithmetic decoder on corrupt data; anything else is new.
     for p in &panics {
