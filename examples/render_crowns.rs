@@ -14,19 +14,19 @@
 //! the share of visible pixels that show a back face is reported, since any is a sign of an open
 //! or wrongly oriented mesh.
 //!
-//! Input: PLY, ASCII or binary (either endianness), with `element vertex` carrying `x`, `y`, `z`
-//! (any scalar type) and `element face` carrying `vertex_indices` (or `vertex_index`) as a list of
-//! any integer types; polygons are fanned into triangles. An optional per-face scalar `alpha` (as
-//! crownshape writes it) drives `--color-by-alpha`: a colour ramp over ln(alpha) whose range is
-//! shared by all panels. Other elements and properties are skipped.
+//! Input: PLY (ASCII or binary, either endianness), OBJ or OFF, read by the library's
+//! [`crownshape::output::read_mesh`]: polygons are fanned into triangles, other elements and
+//! properties are skipped. An optional per-face PLY scalar `alpha` (as crownshape writes it)
+//! drives `--color-by-alpha`: a colour ramp over ln(alpha) whose range is shared by all panels.
 
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{bail, ensure, Context, Result};
+use anyhow::{ensure, Context, Result};
 use clap::Parser;
+use crownshape::output::{read_mesh, Mesh};
 use glam::DVec3;
 
 #[derive(Parser)]
@@ -80,20 +80,20 @@ fn run(args: Args) -> Result<()> {
     let mut meshes = Vec::with_capacity(args.meshes.len());
     for path in &args.meshes {
         let start = Instant::now();
-        let mesh = read_ply(path).with_context(|| format!("reading {}", path.display()))?;
+        let mesh = read_mesh(path)?;
         eprintln!(
             "{}: {} vertices, {} triangles{} (read in {:.2} s)",
             path.display(),
             mesh.vertices.len(),
-            mesh.triangles.len(),
-            if mesh.alpha.is_some() {
+            mesh.faces.len(),
+            if mesh.face_alpha.is_some() {
                 ", per-face alpha"
             } else {
                 ""
             },
             start.elapsed().as_secs_f64()
         );
-        if mesh.triangles.is_empty() {
+        if mesh.faces.is_empty() {
             eprintln!("render_crowns: warning: {} has no faces", path.display());
         }
         meshes.push(mesh);
@@ -222,7 +222,7 @@ impl View {
     /// Bounding box on the screen plane of the vertices used by faces; `None` without faces.
     fn extent(&self, mesh: &Mesh) -> Option<Extent> {
         let mut used = vec![false; mesh.vertices.len()];
-        for t in &mesh.triangles {
+        for t in &mesh.faces {
             for &v in t {
                 used[v as usize] = true;
             }
@@ -265,7 +265,7 @@ impl Colouring {
         }
         let mut range: Option<(f64, f64)> = None;
         for (mesh, path) in meshes.iter().zip(paths) {
-            let Some(alpha) = &mesh.alpha else {
+            let Some(alpha) = &mesh.face_alpha else {
                 eprintln!(
                     "render_crowns: {} has no per-face alpha: drawn in uniform green",
                     path.display()
@@ -293,7 +293,7 @@ impl Colouring {
 
     /// sRGB colour of face `face` of `mesh`.
     fn face_colour(&self, mesh: &Mesh, face: usize) -> [u8; 3] {
-        match (&mesh.alpha, self.log_alpha_range) {
+        match (&mesh.face_alpha, self.log_alpha_range) {
             (Some(alpha), Some((lo, hi))) => {
                 let a = alpha[face];
                 if !(a > 0.0 && a.is_finite()) {
@@ -453,7 +453,7 @@ fn draw_mesh(
         .collect();
 
     let back_tint = BACK_TINT.map(srgb_to_linear);
-    for (f, tri) in mesh.triangles.iter().enumerate() {
+    for (f, tri) in mesh.faces.iter().enumerate() {
         let [a, b, c] = tri.map(|v| mesh.vertices[v as usize]);
         let normal = (b - a).cross(c - a).normalize_or_zero();
         let front = normal.dot(view.toward_viewer) >= 0.0;
@@ -565,493 +565,5 @@ fn write_png(path: &Path, rgb: &[u8], width: usize, height: usize) -> Result<()>
     let mut writer = encoder.write_header()?;
     writer.write_image_data(rgb)?;
     writer.finish()?;
-    Ok(())
-}
-
-// ---------------------------------------------------------------------------------------------
-// PLY reading
-// ---------------------------------------------------------------------------------------------
-
-/// A triangle mesh as read: polygons fanned into triangles, each keeping its face's alpha.
-struct Mesh {
-    vertices: Vec<DVec3>,
-    triangles: Vec<[u32; 3]>,
-    alpha: Option<Vec<f64>>,
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Scalar {
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    F32,
-    F64,
-}
-
-impl Scalar {
-    fn parse(name: &str) -> Option<Self> {
-        Some(match name {
-            "char" | "int8" => Scalar::I8,
-            "uchar" | "uint8" => Scalar::U8,
-            "short" | "int16" => Scalar::I16,
-            "ushort" | "uint16" => Scalar::U16,
-            "int" | "int32" => Scalar::I32,
-            "uint" | "uint32" => Scalar::U32,
-            "float" | "float32" => Scalar::F32,
-            "double" | "float64" => Scalar::F64,
-            _ => return None,
-        })
-    }
-
-    /// The type's name in PLY headers.
-    fn name(self) -> &'static str {
-        match self {
-            Scalar::I8 => "char",
-            Scalar::U8 => "uchar",
-            Scalar::I16 => "short",
-            Scalar::U16 => "ushort",
-            Scalar::I32 => "int",
-            Scalar::U32 => "uint",
-            Scalar::F32 => "float",
-            Scalar::F64 => "double",
-        }
-    }
-
-    fn size(self) -> usize {
-        match self {
-            Scalar::I8 | Scalar::U8 => 1,
-            Scalar::I16 | Scalar::U16 => 2,
-            Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
-            Scalar::F64 => 8,
-        }
-    }
-
-    /// The range of an integer type; `None` for floating point.
-    fn integer_range(self) -> Option<(f64, f64)> {
-        Some(match self {
-            Scalar::I8 => (i8::MIN.into(), i8::MAX.into()),
-            Scalar::U8 => (0.0, u8::MAX.into()),
-            Scalar::I16 => (i16::MIN.into(), i16::MAX.into()),
-            Scalar::U16 => (0.0, u16::MAX.into()),
-            Scalar::I32 => (i32::MIN.into(), i32::MAX.into()),
-            Scalar::U32 => (0.0, u32::MAX.into()),
-            Scalar::F32 | Scalar::F64 => return None,
-        })
-    }
-}
-
-enum PropertyType {
-    Scalar(Scalar),
-    List { count: Scalar, item: Scalar },
-}
-
-struct Property {
-    name: String,
-    ty: PropertyType,
-}
-
-struct Element {
-    name: String,
-    count: u64,
-    properties: Vec<Property>,
-}
-
-impl Element {
-    fn scalar_index(&self, name: &str) -> Result<Option<usize>> {
-        match self.properties.iter().position(|p| p.name == name) {
-            None => Ok(None),
-            Some(i) => match self.properties[i].ty {
-                PropertyType::Scalar(_) => Ok(Some(i)),
-                PropertyType::List { .. } => {
-                    bail!("property {} of element {} is a list", name, self.name)
-                }
-            },
-        }
-    }
-
-    /// Smallest size of one record in a binary file, to reject impossible counts early.
-    fn min_binary_record(&self) -> usize {
-        self.properties
-            .iter()
-            .map(|p| match p.ty {
-                PropertyType::Scalar(s) => s.size(),
-                PropertyType::List { count, .. } => count.size(),
-            })
-            .sum()
-    }
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Encoding {
-    Ascii,
-    BinaryLittleEndian,
-    BinaryBigEndian,
-}
-
-struct Header {
-    encoding: Encoding,
-    elements: Vec<Element>,
-}
-
-/// Longest header accepted (bytes), so that a file that is not PLY fails fast.
-const MAX_HEADER: usize = 1 << 20;
-
-/// Parses the header; returns it and the offset of the body.
-fn parse_header(data: &[u8]) -> Result<(Header, usize)> {
-    ensure!(
-        data.starts_with(b"ply"),
-        "not a PLY file (no \"ply\" magic)"
-    );
-    let mut pos = 0;
-    let mut encoding = None;
-    let mut elements: Vec<Element> = Vec::new();
-    let mut line_no = 0;
-    loop {
-        ensure!(pos < data.len(), "PLY header has no end_header line");
-        let end = data[pos..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(data.len(), |i| pos + i);
-        ensure!(
-            end <= MAX_HEADER,
-            "PLY header longer than {MAX_HEADER} bytes"
-        );
-        line_no += 1;
-        let line = std::str::from_utf8(&data[pos..end])
-            .ok()
-            .with_context(|| format!("PLY header line {line_no} is not text"))?;
-        pos = (end + 1).min(data.len());
-        let words: Vec<&str> = line.split_ascii_whitespace().collect();
-        let bad = || format!("bad PLY header line {line_no}: {line:?}");
-        match words.as_slice() {
-            ["ply"] if line_no == 1 => {}
-            ["end_header"] => break,
-            [] | ["comment", ..] | ["obj_info", ..] => {}
-            ["format", enc, version] => {
-                ensure!(
-                    version.starts_with('1'),
-                    "unsupported PLY version {version}"
-                );
-                encoding = Some(match *enc {
-                    "ascii" => Encoding::Ascii,
-                    "binary_little_endian" => Encoding::BinaryLittleEndian,
-                    "binary_big_endian" => Encoding::BinaryBigEndian,
-                    _ => bail!("unknown PLY format {enc:?}"),
-                });
-            }
-            ["element", name, count] => elements.push(Element {
-                name: name.to_string(),
-                count: count.parse().ok().with_context(bad)?,
-                properties: Vec::new(),
-            }),
-            ["property", "list", count, item, name] => {
-                let element = elements.last_mut().with_context(bad)?;
-                let (count, item) = (Scalar::parse(count), Scalar::parse(item));
-                let (Some(count), Some(item)) = (count, item) else {
-                    bail!(bad());
-                };
-                ensure!(count.integer_range().is_some(), bad());
-                element.properties.push(Property {
-                    name: name.to_string(),
-                    ty: PropertyType::List { count, item },
-                });
-            }
-            ["property", ty, name] => {
-                let element = elements.last_mut().with_context(bad)?;
-                let ty = Scalar::parse(ty).with_context(bad)?;
-                element.properties.push(Property {
-                    name: name.to_string(),
-                    ty: PropertyType::Scalar(ty),
-                });
-            }
-            _ => bail!(bad()),
-        }
-    }
-    let encoding = encoding.context("PLY header has no format line")?;
-    Ok((Header { encoding, elements }, pos))
-}
-
-/// The body of a PLY file, read value by value.
-enum Body<'a> {
-    Binary {
-        data: &'a [u8],
-        pos: usize,
-        big_endian: bool,
-    },
-    Ascii(std::str::SplitAsciiWhitespace<'a>),
-}
-
-impl Body<'_> {
-    /// Reads one value of type `ty`, as `f64` (exact for every PLY type).
-    fn read(&mut self, ty: Scalar) -> Result<f64> {
-        match self {
-            Body::Binary {
-                data,
-                pos,
-                big_endian,
-            } => {
-                let size = ty.size();
-                let bytes = data
-                    .get(*pos..*pos + size)
-                    .context("file ends before the data its header announces")?;
-                *pos += size;
-                let mut buf = [0u8; 8];
-                buf[..size].copy_from_slice(bytes);
-                if *big_endian {
-                    buf[..size].reverse();
-                }
-                // `buf` now holds the value little-endian in its first `size` bytes.
-                Ok(match ty {
-                    Scalar::I8 => f64::from(buf[0] as i8),
-                    Scalar::U8 => f64::from(buf[0]),
-                    Scalar::I16 => f64::from(i16::from_le_bytes([buf[0], buf[1]])),
-                    Scalar::U16 => f64::from(u16::from_le_bytes([buf[0], buf[1]])),
-                    Scalar::I32 => f64::from(i32::from_le_bytes(buf[..4].try_into()?)),
-                    Scalar::U32 => f64::from(u32::from_le_bytes(buf[..4].try_into()?)),
-                    Scalar::F32 => f64::from(f32::from_le_bytes(buf[..4].try_into()?)),
-                    Scalar::F64 => f64::from_le_bytes(buf),
-                })
-            }
-            Body::Ascii(tokens) => {
-                let token = tokens
-                    .next()
-                    .context("file ends before the data its header announces")?;
-                let value: f64 = token
-                    .parse()
-                    .ok()
-                    .with_context(|| format!("bad number {token:?}"))?;
-                if let Some((lo, hi)) = ty.integer_range() {
-                    ensure!(
-                        value.fract() == 0.0 && (lo..=hi).contains(&value),
-                        "{token:?} is not a valid {}",
-                        ty.name()
-                    );
-                }
-                Ok(value)
-            }
-        }
-    }
-
-    /// Skips `n` values of type `ty`.
-    fn skip(&mut self, ty: Scalar, n: usize) -> Result<()> {
-        match self {
-            Body::Binary { data, pos, .. } => {
-                let end = n
-                    .checked_mul(ty.size())
-                    .and_then(|len| pos.checked_add(len))
-                    .filter(|&end| end <= data.len())
-                    .context("file ends before the data its header announces")?;
-                *pos = end;
-                Ok(())
-            }
-            Body::Ascii(_) => (0..n).try_for_each(|_| self.read(ty).map(drop)),
-        }
-    }
-
-    /// Bytes left, for plausibility checks of counts (binary only).
-    fn binary_remaining(&self) -> Option<usize> {
-        match self {
-            Body::Binary { data, pos, .. } => Some(data.len() - pos),
-            Body::Ascii(_) => None,
-        }
-    }
-}
-
-/// Reads a list length of type `ty` as a `usize`.
-fn read_count(body: &mut Body, ty: Scalar) -> Result<usize> {
-    let n = body.read(ty)?;
-    ensure!(n >= 0.0, "negative list length {n}");
-    Ok(n as usize)
-}
-
-fn read_ply(path: &Path) -> Result<Mesh> {
-    let data = std::fs::read(path)?;
-    let (header, body_start) = parse_header(&data)?;
-    let mut body = match header.encoding {
-        Encoding::Ascii => Body::Ascii(
-            std::str::from_utf8(&data[body_start..])
-                .ok()
-                .context("ASCII PLY body is not text")?
-                .split_ascii_whitespace(),
-        ),
-        enc => Body::Binary {
-            data: &data[body_start..],
-            pos: 0,
-            big_endian: enc == Encoding::BinaryBigEndian,
-        },
-    };
-
-    let mut vertices: Option<Vec<DVec3>> = None;
-    let mut triangles: Option<Vec<[u32; 3]>> = None;
-    let mut alpha: Option<Vec<f64>> = None;
-    for element in &header.elements {
-        if let Some(left) = body.binary_remaining() {
-            let need = (element.count as u128) * element.min_binary_record() as u128;
-            ensure!(
-                need <= left as u128,
-                "element {} announces {} records, more than the file holds",
-                element.name,
-                element.count
-            );
-        }
-        let reserve = element.count.min(1 << 22) as usize;
-        let context = |i: u64| format!("element {} record {i}", element.name);
-        match element.name.as_str() {
-            "vertex" => {
-                ensure!(vertices.is_none(), "two vertex elements");
-                ensure!(
-                    element.count <= u64::from(u32::MAX),
-                    "too many vertices ({})",
-                    element.count
-                );
-                let xyz = ["x", "y", "z"].map(|c| element.scalar_index(c));
-                let [x, y, z] = xyz;
-                let [Some(ix), Some(iy), Some(iz)] = [x?, y?, z?] else {
-                    bail!("element vertex lacks one of the properties x, y, z");
-                };
-                let mut out = Vec::with_capacity(reserve);
-                let mut p = [0.0; 3];
-                for i in 0..element.count {
-                    read_record(&mut body, element, |k, v| {
-                        if k == ix {
-                            p[0] = v;
-                        } else if k == iy {
-                            p[1] = v;
-                        } else if k == iz {
-                            p[2] = v;
-                        }
-                    })
-                    .with_context(|| context(i))?;
-                    ensure!(
-                        p.iter().all(|c| c.is_finite()),
-                        "vertex {i} is not finite: {p:?}"
-                    );
-                    out.push(DVec3::from_array(p));
-                }
-                vertices = Some(out);
-            }
-            "face" => {
-                ensure!(triangles.is_none(), "two face elements");
-                let list = element
-                    .properties
-                    .iter()
-                    .position(|p| p.name == "vertex_indices" || p.name == "vertex_index")
-                    .context("element face has no vertex_indices property")?;
-                let PropertyType::List { count, item } = element.properties[list].ty else {
-                    bail!(
-                        "face property {} is not a list",
-                        element.properties[list].name
-                    );
-                };
-                ensure!(
-                    item.integer_range().is_some(),
-                    "face vertex indices are not integers"
-                );
-                let alpha_index = element.scalar_index("alpha")?;
-                let mut tris = Vec::with_capacity(reserve);
-                let mut alphas = alpha_index.map(|_| Vec::with_capacity(reserve));
-                let mut polygon: Vec<u32> = Vec::new();
-                for i in 0..element.count {
-                    polygon.clear();
-                    let mut a = f64::NAN;
-                    for (k, prop) in element.properties.iter().enumerate() {
-                        let mut read = |body: &mut Body| -> Result<()> {
-                            if k == list {
-                                let n = read_count(body, count)?;
-                                if let Some(left) = body.binary_remaining() {
-                                    ensure!(
-                                        n <= left / item.size(),
-                                        "file ends within a face of {n} vertices"
-                                    );
-                                }
-                                for _ in 0..n {
-                                    let v = body.read(item)?;
-                                    ensure!(v >= 0.0, "negative vertex index {v}");
-                                    polygon.push(v as u32);
-                                }
-                                Ok(())
-                            } else if Some(k) == alpha_index {
-                                a = body.read(scalar_of(prop))?;
-                                Ok(())
-                            } else {
-                                skip_property(body, prop)
-                            }
-                        };
-                        read(&mut body).with_context(|| context(i))?;
-                    }
-                    ensure!(
-                        polygon.len() >= 3,
-                        "face {i} has {} vertices, fewer than 3",
-                        polygon.len()
-                    );
-                    // Fan: (0, 1, 2), (0, 2, 3), ... keeps the polygon's orientation.
-                    for j in 1..polygon.len() - 1 {
-                        tris.push([polygon[0], polygon[j], polygon[j + 1]]);
-                        if let Some(alphas) = &mut alphas {
-                            alphas.push(a);
-                        }
-                    }
-                }
-                triangles = Some(tris);
-                alpha = alphas;
-            }
-            _ => {
-                for i in 0..element.count {
-                    read_record(&mut body, element, |_, _| {}).with_context(|| context(i))?;
-                }
-            }
-        }
-    }
-
-    let vertices = vertices.context("no vertex element")?;
-    let triangles = triangles.unwrap_or_default();
-    if let Some((f, t)) = triangles
-        .iter()
-        .enumerate()
-        .find(|(_, t)| t.iter().any(|&v| v as usize >= vertices.len()))
-    {
-        bail!(
-            "triangle {f} refers to vertex {:?}, but there are only {} vertices",
-            t,
-            vertices.len()
-        );
-    }
-    Ok(Mesh {
-        vertices,
-        triangles,
-        alpha,
-    })
-}
-
-fn scalar_of(prop: &Property) -> Scalar {
-    match prop.ty {
-        PropertyType::Scalar(s) => s,
-        // Callers only ask for properties checked to be scalars.
-        PropertyType::List { item, .. } => item,
-    }
-}
-
-fn skip_property(body: &mut Body, prop: &Property) -> Result<()> {
-    match prop.ty {
-        PropertyType::Scalar(s) => body.skip(s, 1),
-        PropertyType::List { count, item } => {
-            let n = read_count(body, count)?;
-            body.skip(item, n)
-        }
-    }
-}
-
-/// Reads one record of `element`, handing each scalar property's value to `sink(index, value)`
-/// and skipping lists.
-fn read_record(body: &mut Body, element: &Element, mut sink: impl FnMut(usize, f64)) -> Result<()> {
-    for (k, prop) in element.properties.iter().enumerate() {
-        match prop.ty {
-            PropertyType::Scalar(s) => sink(k, body.read(s)?),
-            PropertyType::List { .. } => skip_property(body, prop)?,
-        }
-    }
     Ok(())
 }

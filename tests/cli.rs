@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crownshape::output::read_mesh;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_crownshape"))
 }
@@ -96,21 +98,15 @@ fn reconstruct_writes_mesh_report_and_boundary_points() {
         assert!(json["timings"][key].as_f64().unwrap() >= 0.0);
     }
 
-    // The binary PLY: header counts agree with the report.
-    let bytes = std::fs::read(&mesh).unwrap();
-    let header_end = bytes
-        .windows(11)
-        .position(|w| w == b"end_header\n")
-        .unwrap();
-    let header = String::from_utf8_lossy(&bytes[..header_end]);
-    assert!(header.contains("format binary_little_endian 1.0"));
+    // The binary PLY: its counts agree with the report.
+    assert!(std::fs::read(&mesh)
+        .unwrap()
+        .starts_with(b"ply\nformat binary_little_endian 1.0\n"));
+    let crown = read_mesh(&mesh).unwrap();
     let faces = json["faces"].as_u64().unwrap();
     let bp = json["boundary_points"].as_u64().unwrap();
-    assert!(
-        header.contains(&format!("element face {faces}")),
-        "{header}"
-    );
-    assert!(header.contains(&format!("element vertex {bp}")), "{header}");
+    assert_eq!(crown.faces.len() as u64, faces);
+    assert_eq!(crown.vertices.len() as u64, bp);
     let lines = std::fs::read_to_string(&boundary).unwrap();
     assert_eq!(lines.lines().filter(|l| !l.is_empty()).count() as u64, bp);
 
@@ -127,15 +123,11 @@ fn reconstruct_writes_mesh_report_and_boundary_points() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(o.stderr.is_empty(), "-q is quiet: {}", stderr(&o));
-    let off = std::fs::read_to_string(&again).unwrap();
-    let counts: Vec<u64> = off
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
-        .collect();
-    assert_eq!(counts[..2], [bp, faces]);
+    let again = read_mesh(&again).unwrap();
+    assert_eq!(
+        [again.vertices.len(), again.faces.len()].map(|n| n as u64),
+        [bp, faces]
+    );
 }
 
 #[test]
@@ -376,20 +368,13 @@ fn local_method_writes_face_alphas_and_reports_what_it_did() {
     );
 
     // The ASCII PLY carries one alpha per face, none below alpha0, the largest as reported.
-    let text = std::fs::read_to_string(&mesh).unwrap();
-    assert!(text.contains("property double alpha"), "{text:.400}");
-    let (head, body) = text.split_once("end_header\n").unwrap();
-    let vertices: usize = head
-        .lines()
-        .find_map(|l| l.strip_prefix("element vertex "))
+    assert!(std::fs::read(&mesh)
         .unwrap()
-        .parse()
-        .unwrap();
-    let alphas: Vec<f64> = body
-        .lines()
-        .skip(vertices)
-        .map(|l| l.split_whitespace().last().unwrap().parse().unwrap())
-        .collect();
+        .starts_with(b"ply\nformat ascii 1.0\n"));
+    let alphas = read_mesh(&mesh)
+        .unwrap()
+        .face_alpha
+        .expect("an alpha per face");
     assert_eq!(alphas.len() as u64, faces);
     assert!(alphas.iter().all(|&a| a >= alpha0));
     let max = alphas.iter().copied().fold(0.0, f64::max);

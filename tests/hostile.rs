@@ -16,6 +16,7 @@ use std::time::Instant;
 mod common;
 
 use common::las::las_bytes;
+use crownshape::output::read_mesh;
 
 /// The bytes every case's output file holds before the run.
 const OLD_OUTPUT: &[u8] = b"ply\nformat ascii 1.0\ncomment an earlier good result\nend_header\n";
@@ -282,11 +283,13 @@ fn run_case(c: &Case, root: &Path, k: usize) -> Row {
         assert_eq!(std::fs::read(&output).unwrap(), OLD_OUTPUT, "{what}");
         assert_eq!(listing(&dir), before, "{what}");
     } else {
-        let mesh = std::fs::read(&output).unwrap();
+        let bytes = std::fs::read(&output).unwrap();
         assert!(
-            mesh.starts_with(b"ply\nformat binary_little_endian"),
+            bytes.starts_with(b"ply\nformat binary_little_endian"),
             "{what}"
         );
+        let mesh = read_mesh(&output).unwrap_or_else(|e| panic!("{what}: {e}"));
+        assert!(!mesh.faces.is_empty(), "{what}");
         assert_eq!(listing(&dir), before, "{what}");
     }
     let shown = |s: &str| s.replace(&dir.display().to_string(), "$DIR");

@@ -4,8 +4,8 @@ use std::fs;
 use std::io::{self, BufReader};
 
 use crownshape::output::{
-    check_target, same_file, write_atomically, write_mesh, write_points, Mesh, MeshFormat,
-    WriteError, WriteOptions,
+    check_target, read_mesh, same_file, write_atomically, write_mesh, write_points, Mesh,
+    MeshFormat, WriteError, WriteOptions,
 };
 use glam::DVec3;
 use ply_rs::parser::Parser;
@@ -26,43 +26,95 @@ fn tetrahedron() -> Mesh {
     }
 }
 
+/// Another library reads both PLY encodings as written.
 #[test]
-fn binary_ply_reads_back_with_ply_rs() {
+fn ply_reads_back_with_ply_rs() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let path = dir.path().join("crown.ply");
     let mesh = tetrahedron();
-    write_mesh(&path, &mesh, &WriteOptions::default()).expect("write");
+    for ascii in [false, true] {
+        let path = dir.path().join(format!("crown-{ascii}.ply"));
+        write_mesh(&path, &mesh, &WriteOptions { ascii }).expect("write");
 
-    let mut r = BufReader::new(fs::File::open(&path).expect("open"));
-    let ply = Parser::<DefaultElement>::new()
-        .read_ply(&mut r)
-        .expect("parse");
-    let vertices: Vec<DVec3> = ply.payload["vertex"]
-        .iter()
-        .map(|e| {
-            DVec3::from_array(["x", "y", "z"].map(|k| match e.get(k) {
-                Some(Property::Double(x)) => *x,
-                other => panic!("{k}: {other:?}"),
-            }))
-        })
-        .collect();
-    assert_eq!(vertices, mesh.vertices);
-    let faces: Vec<Vec<i32>> = ply.payload["face"]
-        .iter()
-        .map(|e| match e.get("vertex_indices") {
-            Some(Property::ListInt(l)) => l.clone(),
-            other => panic!("{other:?}"),
-        })
-        .collect();
-    assert_eq!(faces, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
-    let alpha: Vec<f64> = ply.payload["face"]
-        .iter()
-        .map(|e| match e.get("alpha") {
-            Some(Property::Double(a)) => *a,
-            other => panic!("{other:?}"),
-        })
-        .collect();
-    assert_eq!(Some(alpha), mesh.face_alpha);
+        let mut r = BufReader::new(fs::File::open(&path).expect("open"));
+        let ply = Parser::<DefaultElement>::new()
+            .read_ply(&mut r)
+            .expect("parse");
+        let vertices: Vec<DVec3> = ply.payload["vertex"]
+            .iter()
+            .map(|e| {
+                DVec3::from_array(["x", "y", "z"].map(|k| match e.get(k) {
+                    Some(Property::Double(x)) => *x,
+                    other => panic!("{k}: {other:?}"),
+                }))
+            })
+            .collect();
+        assert_eq!(vertices, mesh.vertices);
+        let faces: Vec<Vec<i32>> = ply.payload["face"]
+            .iter()
+            .map(|e| match e.get("vertex_indices") {
+                Some(Property::ListInt(l)) => l.clone(),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(faces, [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]);
+        let alpha: Vec<f64> = ply.payload["face"]
+            .iter()
+            .map(|e| match e.get("alpha") {
+                Some(Property::Double(a)) => *a,
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(Some(alpha), mesh.face_alpha);
+    }
+}
+
+/// `read_mesh` gives back what `write_mesh` wrote, bit for bit, in every format and encoding
+/// (OBJ and OFF without the alpha they cannot carry); a cut file is an error naming it.
+#[test]
+fn every_mesh_format_reads_back_exactly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mesh = tetrahedron();
+    let bits = |m: &Mesh| {
+        let v: Vec<[u64; 3]> = m
+            .vertices
+            .iter()
+            .map(|p| p.to_array().map(f64::to_bits))
+            .collect();
+        let a: Option<Vec<u64>> = m
+            .face_alpha
+            .as_ref()
+            .map(|a| a.iter().map(|x| x.to_bits()).collect());
+        (v, m.faces.clone(), a)
+    };
+    for (name, ascii) in [
+        ("b.ply", false),
+        ("a.ply", true),
+        ("crown.obj", false),
+        ("crown.off", false),
+    ] {
+        let path = dir.path().join(name);
+        write_mesh(&path, &mesh, &WriteOptions { ascii }).expect(name);
+        let mut want = mesh.clone();
+        if !name.ends_with(".ply") {
+            want.face_alpha = None;
+        }
+        assert_eq!(bits(&read_mesh(&path).expect(name)), bits(&want), "{name}");
+
+        // OBJ declares no counts: a cut at a line end is a smaller valid mesh.
+        if !name.ends_with(".obj") {
+            let bytes = fs::read(&path).expect("read");
+            fs::write(&path, &bytes[..bytes.len() / 2]).expect("cut");
+            let err = read_mesh(&path).expect_err(name);
+            assert_eq!(err.path(), path, "{err}");
+        }
+    }
+    fs::write(
+        dir.path().join("junk.ply"),
+        b"ply\nformat binary_little_endian 1.0\n\xff\xfe",
+    )
+    .expect("junk");
+    let err = read_mesh(&dir.path().join("junk.ply")).expect_err("junk");
+    assert!(err.to_string().contains("junk.ply"), "{err}");
 }
 
 #[test]

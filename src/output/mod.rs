@@ -16,6 +16,7 @@ mod error;
 mod format;
 mod mesh;
 mod points;
+mod read;
 mod report;
 
 pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically};
@@ -23,4 +24,5 @@ pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
 pub use mesh::{encode_mesh, write_mesh, Mesh};
 pub use points::write_points;
+pub use read::{decode_mesh, read_mesh, MeshReadError};
 pub use report::{IntervalReport, Report, SearchReport, Timings};
