@@ -715,6 +715,9 @@ mod ply {
                 "vertex" | "face" => {
                     return Err(Fail::File(format!("two {} elements", element.name)));
                 }
+                // An element without properties holds no data, however many records it declares
+                // (and looping over up to 2^64 of them would hang).
+                _ if element.properties.is_empty() => {}
                 _ => {
                     for i in 0..element.count {
                         for p in &element.properties {
@@ -1026,6 +1029,10 @@ mod tests {
             matches!(&err, MeshReadError::Element { element, index: 1, .. } if element == "vertex"),
             "{err}"
         );
+        let empty = b"ply\nformat ascii 1.0\nelement vertex 0\nproperty double x\n\
+            property double y\nproperty double z\nelement nothing 18446744073709551615\nend_header\n";
+        let mesh = decode_mesh(empty, MeshFormat::Ply, n).expect("no records to read");
+        assert_eq!(mesh, Mesh::default());
         let huge = b"ply\nformat binary_little_endian 1.0\nelement vertex 18446744073709551615\n\
             property double x\nproperty double y\nproperty double z\nend_header\n";
         let err = decode_mesh(huge, MeshFormat::Ply, n).unwrap_err();
