@@ -30,11 +30,11 @@ use crownshape::output::{read_mesh, Mesh};
 use glam::DVec3;
 
 #[derive(Parser)]
-#[command(about = "Render triangle meshes (PLY) side by side into one PNG")]
+#[command(about = "Render triangle meshes (PLY, OBJ, OFF) side by side into one PNG")]
 struct Args {
     /// Output image (PNG).
     out: PathBuf,
-    /// Meshes to render (PLY), one panel each, left to right.
+    /// Meshes to render (PLY, OBJ or OFF), one panel each, left to right.
     #[arg(required = true)]
     meshes: Vec<PathBuf>,
     /// Side of each square panel, in pixels.
@@ -67,7 +67,9 @@ fn main() -> std::process::ExitCode {
 
 fn run(args: Args) -> Result<()> {
     ensure!(
-        !has_extension(&args.out, "ply"),
+        !["ply", "obj", "off"]
+            .iter()
+            .any(|e| has_extension(&args.out, e)),
         "the first argument is the output image, but {} looks like a mesh \
          (usage: render_crowns OUT.png MESH.ply [MESH.ply ...])",
         args.out.display()
