@@ -104,7 +104,7 @@ mod params;
 pub mod pipeline;
 pub mod points;
 pub mod report;
-pub mod synthetic;
+mod synthetic;
 pub mod triangulation;
 
 pub use alpha_search::{Alpha0, Criterion, LocalOptions, LocalStats, NoValidAlpha, Step};
@@ -117,7 +117,7 @@ pub use error::Error;
 pub use glam::DVec3;
 pub use limits::Limits;
 pub use manifold::{Defect, ManifoldCounts, ManifoldReport};
-pub use output::{MeshFormat, WriteOptions};
+pub use output::{read_mesh, MeshFormat, MeshReadError, WriteOptions};
 pub use params::{Method, Params, ParamsError, Progress, ProgressFn, Stage};
 pub use pipeline::Search;
 pub use points::{Cloud, Format};

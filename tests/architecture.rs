@@ -178,7 +178,10 @@ fn cycle(g: &Graph) -> Option<Vec<String>> {
 #[test]
 fn the_module_graph_has_no_cycle_and_architecture_md_draws_it() {
     let g = graph();
-    assert!(g.contains_key("pipeline") && g.contains_key("points"), "{g:?}");
+    assert!(
+        g.contains_key("pipeline") && g.contains_key("points"),
+        "{g:?}"
+    );
     assert_eq!(cycle(&g), None, "a dependency cycle between modules");
     let doc_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("ARCHITECTURE.md");
     let doc = std::fs::read_to_string(&doc_path).expect("ARCHITECTURE.md");

@@ -8,26 +8,21 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Arc, Mutex};
 
-use crownshape::output::encode_mesh;
 use crownshape::{
-    reconstruct, reconstruct_cloud, Backend, Criterion, Error, Limits, Method, MeshFormat,
-    Params, Progress, Search, Stage, WriteOptions,
+    reconstruct, reconstruct_cloud, Backend, Criterion, Error, Limits, Method, Params, Progress,
+    Search, Stage,
 };
 
 fn sample() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/sample_tree.xyz")
 }
 
+/// The crown as `Crown::write` writes it, as bytes.
 fn ply_bytes(crown: &crownshape::Crown) -> Vec<u8> {
-    let mut bytes = Vec::new();
-    encode_mesh(
-        &mut bytes,
-        crown.mesh(),
-        MeshFormat::Ply,
-        &WriteOptions::default(),
-    )
-    .unwrap();
-    bytes
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("facade.ply");
+    crown.write(&path).unwrap();
+    std::fs::read(&path).unwrap()
 }
 
 /// The command line's mesh of `input` with `args`, as bytes.
@@ -61,7 +56,12 @@ fn the_facade_writes_the_command_lines_mesh_for_both_methods() {
         let crown = reconstruct_cloud(crownshape::read_points(input).unwrap(), &params).unwrap();
         assert!(crown.is_valid());
         assert_eq!(crown.source(), Some(input.as_path()));
-        assert_eq!(ply_bytes(&crown), cli_mesh(input, &[]), "{}", input.display());
+        assert_eq!(
+            ply_bytes(&crown),
+            cli_mesh(input, &[]),
+            "{}",
+            input.display()
+        );
 
         let local = params.with_method(Method::local());
         let crown = reconstruct_cloud(crownshape::read_points(input).unwrap(), &local).unwrap();
@@ -82,8 +82,22 @@ fn crown_and_report_do_not_depend_on_threads_or_on_how_the_points_came() {
         backend: Backend::Rust,
         ..Params::default()
     };
-    let one = reconstruct(&cloud.points, &Params { threads: 1, ..base.clone() }).unwrap();
-    let two = reconstruct(&cloud.points, &Params { threads: 2, ..base.clone() }).unwrap();
+    let one = reconstruct(
+        &cloud.points,
+        &Params {
+            threads: 1,
+            ..base.clone()
+        },
+    )
+    .unwrap();
+    let two = reconstruct(
+        &cloud.points,
+        &Params {
+            threads: 2,
+            ..base.clone()
+        },
+    )
+    .unwrap();
     let owned = reconstruct_cloud(cloud.clone(), &base).unwrap();
     assert_eq!(one.mesh(), two.mesh());
     assert_eq!(one.mesh(), owned.mesh());
@@ -97,7 +111,14 @@ fn crown_and_report_do_not_depend_on_threads_or_on_how_the_points_came() {
     assert_eq!(strip(&one), strip(&owned));
     assert_eq!(owned.report().input, sample().display().to_string());
     // Without the report's extras the interval and alpha_squared are left out, nothing else.
-    let lean = reconstruct(&cloud.points, &Params { report: false, ..base }).unwrap();
+    let lean = reconstruct(
+        &cloud.points,
+        &Params {
+            report: false,
+            ..base
+        },
+    )
+    .unwrap();
     assert_eq!(lean.mesh(), one.mesh());
     assert_eq!(lean.interval(), None);
     assert!(one.interval().is_some() && one.report().alpha_squared.is_some());
@@ -147,7 +168,11 @@ fn every_failure_is_one_error_type_with_the_stage_detail() {
         other => panic!("{other:?}"),
     }
     // An unknown output extension: a write error, and no file.
-    let crown = reconstruct(&cloud.points, &Params::default().with_backend(Backend::Rust)).unwrap();
+    let crown = reconstruct(
+        &cloud.points,
+        &Params::default().with_backend(Backend::Rust),
+    )
+    .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("crown.stl");
     assert!(matches!(crown.write(&target), Err(Error::Write(_))));

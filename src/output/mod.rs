@@ -17,6 +17,7 @@ mod error;
 mod format;
 mod mesh;
 mod points;
+mod read;
 
 pub use crate::boundary::Mesh;
 pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically};
@@ -24,3 +25,4 @@ pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
 pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
+pub use read::{decode_mesh, read_mesh, MeshReadError};
