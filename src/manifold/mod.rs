@@ -239,8 +239,9 @@ pub fn check_with_faces(
     // Faces joined through shared edges.
     let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
     let mut components = faces.len();
+    let (mut edges, mut open, mut nonmanifold, mut conflicts) = (0, 0, 0, 0);
     for group in sides.chunk_by(|x, y| x.0 == y.0) {
-        report.edges += 1;
+        edges += 1;
         let first = group[0].1;
         for &(_, fi, _) in &group[1..] {
             let (ra, rb) = (find(&mut parent, fi), find(&mut parent, first));
@@ -254,16 +255,20 @@ pub fn check_with_faces(
         let [a, b] = edge_ends(group[0].0);
         let points = name_edge(a, b);
         if n % 2 == 1 {
-            report.open_edges += 1;
+            open += 1;
             push(&mut report, 0, Defect::OpenEdge { points });
         } else if n > 2 {
-            report.nonmanifold_edges += 1;
+            nonmanifold += 1;
             push(&mut report, 1, Defect::NonManifoldEdge { points, faces: n });
         } else if direction != 0 {
-            report.orientation_conflicts += 1;
+            conflicts += 1;
             push(&mut report, 3, Defect::OrientationConflict { points });
         }
     }
+    report.edges = edges;
+    report.open_edges = open;
+    report.nonmanifold_edges = nonmanifold;
+    report.orientation_conflicts = conflicts;
     report.components = components;
 
     // Vertices: fans of boundary faces, and coverage.
