@@ -14,28 +14,11 @@ use glam::DVec3;
 
 mod common;
 
-/// Plain-text scans: the first three whitespace-separated numbers of every line; a line whose first
-/// field is not a number (a header such as `X Y Z`) is skipped. (A stand-in until the `points`
-/// readers exist.)
+/// A shared scan's points, read by the library's reader.
 fn load(name: &str) -> Option<Vec<DVec3>> {
     let path = common::data::scan(name)?;
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|err| panic!("{} is unreadable: {err}", path.display()));
-    let mut points = Vec::new();
-    for (line_no, line) in text.lines().enumerate() {
-        let mut fields = line.split_whitespace().map(str::parse::<f64>);
-        match (fields.next(), fields.next(), fields.next()) {
-            (Some(Ok(x)), Some(Ok(y)), Some(Ok(z))) => points.push(DVec3::new(x, y, z)),
-            (None, ..) => {}
-            (Some(Err(_)), ..) if line_no == 0 => {}
-            _ => panic!(
-                "{}:{}: not three numbers: {line:?}",
-                path.display(),
-                line_no + 1
-            ),
-        }
-    }
-    Some(points)
+    let cloud = crownshape::read_points(&path).unwrap_or_else(|err| panic!("{err}"));
+    Some(cloud.points)
 }
 
 fn triangulate_checked(name: &str, points: &[DVec3]) -> Triangulation {

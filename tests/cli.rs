@@ -22,6 +22,11 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// A JSON file written by the binary.
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -47,8 +52,7 @@ fn reconstruct_writes_mesh_report_and_boundary_points() {
     let err = stderr(&o);
     assert!(err.contains("points on boundary"), "{err}");
 
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let json = read_json(&report);
     for key in [
         "input",
         "points",
@@ -148,8 +152,7 @@ fn bisect_alpha_is_never_below_exact() {
             "-q",
         ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let json = read_json(&report);
         assert_eq!(json["search"]["method"], method);
         alphas.push(json["alpha"].as_f64().unwrap());
     }
@@ -280,8 +283,7 @@ fn spectrum_prints_the_curve_and_writes_csv() {
         "-q",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let json = read_json(&report);
     let exact_alpha = json["alpha"].as_f64().unwrap();
 
     let o = run(&[
@@ -336,8 +338,7 @@ fn local_method_writes_face_alphas_and_reports_what_it_did() {
         assert!(err.contains(part), "{part}: {err}");
     }
 
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let json = read_json(&report);
     assert_eq!(json["valid"], true);
     assert_eq!(json["search"]["method"], "local");
     assert!(json["alpha_squared"].is_null(), "no alpha shape: {json}");
@@ -395,8 +396,7 @@ fn local_method_writes_face_alphas_and_reports_what_it_did() {
         "-q",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let json = read_json(&report);
     assert_eq!(json["local"]["alpha0"].as_f64(), Some(0.5));
 }
 

@@ -309,8 +309,8 @@ impl<'a> Repair<'a> {
     }
 
     /// The exterior cells around `v` that touch its interior cells (all its cells if it has
-    /// none), into `self.candidates`, sorted by radius (ties by id), for the look-ahead.
-    fn gather_candidates(&mut self, v: u32) {
+    /// none), into `self.candidates`, in the star's order.
+    fn fill_frontier(&mut self, v: u32) {
         self.candidates.clear();
         self.stars.frontier(
             self.t,
@@ -319,6 +319,12 @@ impl<'a> Repair<'a> {
             v,
             &mut self.candidates,
         );
+    }
+
+    /// The exterior cells around `v` that touch its interior cells (all its cells if it has
+    /// none), into `self.candidates`, sorted by radius (ties by id), for the look-ahead.
+    fn gather_candidates(&mut self, v: u32) {
+        self.fill_frontier(v);
         let r = &self.radii.cell;
         self.candidates
             .sort_unstable_by(|&x, &y| r[x as usize].total_cmp(&r[y as usize]).then(x.cmp(&y)));
@@ -335,14 +341,7 @@ impl<'a> Repair<'a> {
         if !self.defective(v) {
             return;
         }
-        self.candidates.clear();
-        self.stars.frontier(
-            self.t,
-            self.complex,
-            &self.interior,
-            v,
-            &mut self.candidates,
-        );
+        self.fill_frontier(v);
         let r = &self.radii.cell;
         let smallest = self
             .candidates

@@ -152,6 +152,29 @@ fn items(a: &BenchArgs) -> Vec<Item> {
     items
 }
 
+/// The median seconds of every item over `runs` rounds. Every measurement runs once per round,
+/// round after round, so that a machine whose speed drifts (a VM's does, by up to 40% here)
+/// slows all of them alike and the ratios hold.
+fn measure(
+    items: &[Item],
+    runs: usize,
+    points: &[glam::DVec3],
+    file: &Path,
+    mesh_path: &Path,
+) -> Result<Vec<f64>> {
+    let mut seconds = vec![Vec::with_capacity(runs); items.len()];
+    for _ in 0..runs {
+        for (item, xs) in items.iter().zip(&mut seconds) {
+            xs.push(match *item {
+                Item::Delaunay(t) => bench_cgal_delaunay(points, t)?,
+                Item::AlphaShape => bench_cgal_alpha_shape(points)?.seconds,
+                Item::Crownshape(backend, t) => end_to_end(file, mesh_path, backend, t)?,
+            });
+        }
+    }
+    Ok(seconds.iter_mut().map(|xs| median(xs)).collect())
+}
+
 /// Every measurement of one scan, as rows.
 fn bench_file(a: &BenchArgs, file: &Path, mesh_path: &Path, out: &mut dyn Write) -> Result<()> {
     let runs = a.runs.max(1);
@@ -177,20 +200,8 @@ fn bench_file(a: &BenchArgs, file: &Path, mesh_path: &Path, out: &mut dyn Write)
         runs,
         out,
     };
-    // Every measurement once per round, round after round, so that a machine whose speed
-    // drifts (a VM's does, by up to 40% here) slows all of them alike and the ratios hold.
     let items = items(a);
-    let mut seconds = vec![Vec::with_capacity(runs); items.len()];
-    for _ in 0..runs {
-        for (item, xs) in items.iter().zip(&mut seconds) {
-            xs.push(match *item {
-                Item::Delaunay(t) => bench_cgal_delaunay(&points, t)?,
-                Item::AlphaShape => bench_cgal_alpha_shape(&points)?.seconds,
-                Item::Crownshape(backend, t) => end_to_end(file, mesh_path, backend, t)?,
-            });
-        }
-    }
-    let medians: Vec<f64> = seconds.iter_mut().map(|xs| median(xs)).collect();
+    let medians = measure(&items, runs, &points, file, mesh_path)?;
     let median_of = |wanted: fn(&Item) -> bool| {
         items
             .iter()
