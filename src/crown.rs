@@ -10,7 +10,7 @@ use std::time::Instant;
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::alpha_search::{Alpha0, Criterion, LocalStats, Step};
+use crate::alpha_search::{last_covered, Alpha0, Criterion, LocalStats, Step};
 use crate::boundary::Mesh;
 use crate::classification::Interval;
 use crate::error::Error;
@@ -56,6 +56,20 @@ pub struct GlobalComparison {
     pub volume_ratio: f64,
 }
 
+/// An input point: its index (0-based, in file order) and its coordinates, the input's bit for
+/// bit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct InputPoint {
+    /// The index in the input.
+    pub index: u32,
+    /// The x coordinate.
+    pub x: f64,
+    /// The y coordinate.
+    pub y: f64,
+    /// The z coordinate.
+    pub z: f64,
+}
+
 /// How the crown was found.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Outcome {
@@ -68,6 +82,10 @@ pub(crate) enum Outcome {
         candidates: usize,
         /// See [`crate::Report::alpha_squared`]; computed when [`Params::report`] is set.
         alpha_squared: Option<f64>,
+        /// The smallest alpha at which every point is covered.
+        covering_alpha: f64,
+        /// The last points to become covered ([`crate::alpha_search::last_covered`]).
+        alpha_set_by: Vec<InputPoint>,
     },
     Local {
         stats: LocalStats,
@@ -172,6 +190,33 @@ impl Crown {
             Outcome::Global { steps, .. } => steps,
             Outcome::Local { .. } => &[],
         }
+    }
+
+    /// The global method's covering alpha: below it some point lies outside every interior cell,
+    /// so no crown below it encloses every point. `None` for the local method.
+    pub fn covering_alpha(&self) -> Option<f64> {
+        match &self.outcome {
+            Outcome::Global { covering_alpha, .. } => Some(*covering_alpha),
+            Outcome::Local { .. } => None,
+        }
+    }
+
+    /// The last points to become covered as alpha grows: the ones the covering alpha waits for
+    /// (empty for the local method). Where [`Crown::alpha`] is the covering alpha, these points
+    /// alone set it; a stray point far from the tree shows up here.
+    pub fn alpha_set_by(&self) -> &[InputPoint] {
+        match &self.outcome {
+            Outcome::Global { alpha_set_by, .. } => alpha_set_by,
+            Outcome::Local { .. } => &[],
+        }
+    }
+
+    /// Whether the global alpha is the covering alpha and fewer than 1% of the points set it:
+    /// the crown is as loose as it is for the sake of those few points.
+    pub fn alpha_set_by_few(&self) -> bool {
+        self.covering_alpha() == Some(self.alpha)
+            && !self.alpha_set_by().is_empty()
+            && self.alpha_set_by().len() * 100 < self.points
     }
 
     /// What the local method did; `None` for the global method.
@@ -364,12 +409,27 @@ fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
             let alpha_squared = params
                 .report
                 .then(|| prepared.radii.squared_alpha_for(t, e.found.alpha));
+            let (covering_alpha, last) = last_covered(t, &prepared.complex, &prepared.radii);
+            let alpha_set_by = last
+                .into_iter()
+                .map(|index| {
+                    let p = prepared.original(index);
+                    InputPoint {
+                        index,
+                        x: p.x,
+                        y: p.y,
+                        z: p.z,
+                    }
+                })
+                .collect();
             let outcome = Outcome::Global {
                 search,
                 criterion,
                 steps: std::mem::take(&mut e.found.steps),
                 candidates: e.found.candidates,
                 alpha_squared,
+                covering_alpha,
+                alpha_set_by,
             };
             (e, outcome)
         }

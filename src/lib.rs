@@ -110,7 +110,9 @@ pub mod triangulation;
 pub use alpha_search::{Alpha0, Criterion, LocalOptions, LocalStats, NoValidAlpha, Step};
 pub use boundary::Mesh;
 pub use classification::Interval;
-pub use crown::{read_points, reconstruct, reconstruct_cloud, Crown, GlobalComparison, Timings};
+pub use crown::{
+    read_points, reconstruct, reconstruct_cloud, Crown, GlobalComparison, InputPoint, Timings,
+};
 pub use error::Error;
 /// The vector type of every point and vertex (the `glam` crate's), re-exported so callers need
 /// no dependency of their own.

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::alpha_search::{Criterion, LocalStats, Step};
 use crate::classification::Interval;
-use crate::crown::{Crown, GlobalComparison, Outcome, Timings};
+use crate::crown::{Crown, GlobalComparison, InputPoint, Outcome, Timings};
 use crate::manifold::ManifoldReport;
 use crate::output::{write_atomically, WriteError};
 
@@ -49,6 +49,13 @@ pub struct Report {
     pub alpha_squared: Option<f64>,
     /// The alpha interval `[A, B]` (None where [`crate::Params::report`] was off).
     pub interval: Option<Interval>,
+    /// The global method's covering alpha: below it some point is outside every interior cell.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub covering_alpha: Option<f64>,
+    /// The global method's last points to become covered, by input index and coordinates: the
+    /// points the covering alpha waits for (where `alpha` equals `covering_alpha`, they set it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_set_by: Option<Vec<InputPoint>>,
     /// How alpha was chosen.
     pub search: SearchReport,
     /// Whether the crown meets the criterion.
@@ -141,6 +148,7 @@ impl Crown {
                 steps,
                 candidates,
                 alpha_squared,
+                ..
             } => (
                 SearchReport {
                     method: search.name().to_string(),
@@ -185,6 +193,8 @@ impl Crown {
             alpha: self.alpha,
             alpha_squared,
             interval: self.interval,
+            covering_alpha: self.covering_alpha(),
+            alpha_set_by: self.covering_alpha().map(|_| self.alpha_set_by().to_vec()),
             search,
             valid: self.valid,
             manifold: self.manifold.clone(),

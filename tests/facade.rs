@@ -230,3 +230,81 @@ fn progress_events_come_in_started_fraction_finished_order() {
         .enumerate()
         .all(|(i, e)| !matches!(e, Progress::Fraction(_)) || (start < i && i < end)));
 }
+
+/// The report names the points the covering alpha waits for: below it they are outside the
+/// solid; a stray point far from the tree is named alone, in the summary line too.
+#[test]
+fn the_points_that_set_alpha_are_named() {
+    let mut cloud = crownshape::read_points(sample()).unwrap();
+    let top = cloud.points.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+    let stray = cloud.points.len() as u32;
+    cloud
+        .points
+        .push(crownshape::DVec3::new(0.3, -0.2, top + 25.0));
+    let params = Params::default();
+    let crown = reconstruct(&cloud.points, &params).unwrap();
+    assert_eq!(crown.covering_alpha(), Some(crown.alpha()));
+    let named: Vec<u32> = crown.alpha_set_by().iter().map(|p| p.index).collect();
+    assert_eq!(named, vec![stray]);
+    assert_eq!(crown.alpha_set_by()[0].z, top + 25.0);
+    assert!(crown.alpha_set_by_few());
+    // Just below the covering alpha the named point is outside the solid.
+    let below = Method::Global {
+        search: Search::Fixed(crown.alpha() * (1.0 - 1e-9)),
+        criterion: Criterion::default(),
+    };
+    let under = reconstruct(&cloud.points, &params.clone().with_method(below)).unwrap();
+    assert!(under
+        .validity()
+        .examples
+        .contains(&crownshape::Defect::UncoveredPoint { point: stray }));
+    // Without the stray point the crown is tighter.
+    cloud.points.pop();
+    let tree = reconstruct(&cloud.points, &params).unwrap();
+    assert!(tree.alpha() < crown.alpha());
+}
+
+#[test]
+fn the_palms_stray_point_is_named_in_report_and_summary() {
+    let Some(palm) = common::data::scan("pytlidar_palm1_leafon.las") else {
+        return;
+    };
+    let points = crownshape::read_points(&palm).unwrap().points;
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("palm.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_crownshape"))
+        .arg("reconstruct")
+        .arg(&palm)
+        .arg("-o")
+        .arg(dir.path().join("palm.ply"))
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(json["alpha"], json["covering_alpha"]);
+    let set_by = json["alpha_set_by"].as_array().unwrap();
+    assert_eq!(set_by.len(), 1, "{set_by:?}");
+    let i = set_by[0]["index"].as_u64().unwrap() as usize;
+    let p = points[i];
+    assert_eq!(set_by[0]["x"].as_f64(), Some(p.x));
+    assert_eq!(set_by[0]["z"].as_f64(), Some(p.z));
+    // It is a stray point: metres from any other point of the scan.
+    let nearest = points
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != i)
+        .map(|(_, q)| q.distance(p))
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest > 5.0, "{nearest}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "alpha is set by the coverage of 1 of the {} points",
+            points.len()
+        )) && err.contains(&format!("point {i} at")),
+        "{err}"
+    );
+}

@@ -367,6 +367,23 @@ pub fn covering_alpha(complex: &Complex, radii: &Radii) -> f64 {
 
 /// The smallest circumradius among the cells around vertex `v`: the alpha from which `v` is on
 /// an interior cell.
+/// The points the covering alpha waits for: the input indices (ascending, duplicates included)
+/// of the points whose smallest surrounding cell radius is the covering alpha, the last points
+/// to become covered as alpha grows. Below the covering alpha they lie outside every interior
+/// cell, so an exact answer at the covering alpha is set by them alone.
+pub fn last_covered(t: &Triangulation, complex: &Complex, radii: &Radii) -> (f64, Vec<u32>) {
+    let first: Vec<f64> = (0..t.num_vertices() as u32)
+        .into_par_iter()
+        .map(|v| smallest_radius_around(complex, radii, v))
+        .collect();
+    // The same maximum as `covering_alpha`'s (max is exact and order-free).
+    let alpha = first.iter().copied().fold(0.0, f64::max);
+    let points = (0..t.vertex_of_point.len() as u32)
+        .filter(|&p| first[t.vertex_of_point[p as usize] as usize] == alpha)
+        .collect();
+    (alpha, points)
+}
+
 pub(crate) fn smallest_radius_around(complex: &Complex, radii: &Radii, v: u32) -> f64 {
     complex
         .star(v)

@@ -228,11 +228,33 @@ fn summary(crown: &Crown, total_s: f64, output: &Path) -> String {
     };
     format!(
         "{input}: {} points, {method}, {} faces, volume {:.4}{versus}, area {:.4}, genus {genus}, \
-         {total_s:.2} s -> {}",
+         {total_s:.2} s -> {}{}",
         crown.points(),
         crown.mesh().faces.len(),
         crown.volume(),
         crown.area(),
-        output.display()
+        output.display(),
+        set_by_few(crown)
+    )
+}
+
+/// Where fewer than 1% of the points set the global alpha (the last to be covered): which.
+fn set_by_few(crown: &Crown) -> String {
+    if !crown.alpha_set_by_few() {
+        return String::new();
+    }
+    const NAMED: usize = 4;
+    let set_by = crown.alpha_set_by();
+    let named: Vec<String> = set_by
+        .iter()
+        .take(NAMED)
+        .map(|p| format!("point {} at ({}, {}, {})", p.index, p.x, p.y, p.z))
+        .collect();
+    let more = if set_by.len() > NAMED { ", ..." } else { "" };
+    format!(
+        "; alpha is set by the coverage of {} of the {} points (under 1%): {}{more}",
+        set_by.len(),
+        crown.points(),
+        named.join(", ")
     )
 }
