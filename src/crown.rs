@@ -10,7 +10,7 @@ use std::time::Instant;
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::alpha_search::{last_covered, Alpha0, Criterion, LocalStats, Step};
+use crate::alpha_search::{last_covered, Alpha0, Criterion, LocalOptions, LocalStats, Step};
 use crate::boundary::Mesh;
 use crate::classification::Interval;
 use crate::error::Error;
@@ -400,66 +400,11 @@ fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
     drop(points);
     let start = Instant::now();
     let (extracted, outcome) = match params.method {
-        Method::Global { search, criterion } => {
-            let mut fraction = |f| params.notify(Progress::Fraction(f));
-            let mut e = staged(params, Stage::Search(search), || {
-                prepared.crown(search, criterion, &mut fraction)
-            })?;
-            let t = &prepared.triangulation;
-            let alpha_squared = params
-                .report
-                .then(|| prepared.radii.squared_alpha_for(t, e.found.alpha));
-            let (covering_alpha, last) = last_covered(t, &prepared.complex, &prepared.radii);
-            let alpha_set_by = last
-                .into_iter()
-                .map(|index| {
-                    let p = prepared.original(index);
-                    InputPoint {
-                        index,
-                        x: p.x,
-                        y: p.y,
-                        z: p.z,
-                    }
-                })
-                .collect();
-            let outcome = Outcome::Global {
-                search,
-                criterion,
-                steps: std::mem::take(&mut e.found.steps),
-                candidates: e.found.candidates,
-                alpha_squared,
-                covering_alpha,
-                alpha_set_by,
-            };
-            (e, outcome)
-        }
+        Method::Global { search, criterion } => global(&prepared, params, search, criterion)?,
         Method::Local {
             options,
             compare_global,
-        } => {
-            let local = staged(params, Stage::LocalRepair, || prepared.local(options));
-            let global = compare_global
-                .then(|| {
-                    staged(params, Stage::GlobalComparison, || {
-                        prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})
-                    })
-                    .ok()
-                })
-                .flatten()
-                .map(|g| GlobalComparison {
-                    alpha: g.found.alpha,
-                    volume: g.volume,
-                    faces: g.faces.len(),
-                    genus: g.found.report.genus,
-                    volume_ratio: local.crown.volume / g.volume,
-                });
-            let outcome = Outcome::Local {
-                stats: local.local,
-                rule: options.alpha0,
-                global,
-            };
-            (local.crown, outcome)
-        }
+        } => local(&prepared, params, options, compare_global),
     };
     let search_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
@@ -481,6 +426,77 @@ fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
         interval,
         timings,
     ))
+}
+
+/// The global method's crown and how it was found.
+fn global(
+    prepared: &Prepared,
+    params: &Params,
+    search: Search,
+    criterion: Criterion,
+) -> Result<(Extracted, Outcome), Error> {
+    let mut fraction = |f| params.notify(Progress::Fraction(f));
+    let mut e = staged(params, Stage::Search(search), || {
+        prepared.crown(search, criterion, &mut fraction)
+    })?;
+    let t = &prepared.triangulation;
+    let alpha_squared = params
+        .report
+        .then(|| prepared.radii.squared_alpha_for(t, e.found.alpha));
+    let (covering_alpha, last) = last_covered(t, &prepared.complex, &prepared.radii);
+    let alpha_set_by = last
+        .into_iter()
+        .map(|index| {
+            let p = prepared.original(index);
+            InputPoint {
+                index,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            }
+        })
+        .collect();
+    let outcome = Outcome::Global {
+        search,
+        criterion,
+        steps: std::mem::take(&mut e.found.steps),
+        candidates: e.found.candidates,
+        alpha_squared,
+        covering_alpha,
+        alpha_set_by,
+    };
+    Ok((e, outcome))
+}
+
+/// The local method's crown and what it did, with the global crown beside it if asked.
+fn local(
+    prepared: &Prepared,
+    params: &Params,
+    options: LocalOptions,
+    compare_global: bool,
+) -> (Extracted, Outcome) {
+    let local = staged(params, Stage::LocalRepair, || prepared.local(options));
+    let global = compare_global
+        .then(|| {
+            staged(params, Stage::GlobalComparison, || {
+                prepared.crown(Search::Exact, Criterion::default(), &mut |_| {})
+            })
+            .ok()
+        })
+        .flatten()
+        .map(|g| GlobalComparison {
+            alpha: g.found.alpha,
+            volume: g.volume,
+            faces: g.faces.len(),
+            genus: g.found.report.genus,
+            volume_ratio: local.crown.volume / g.volume,
+        });
+    let outcome = Outcome::Local {
+        stats: local.local,
+        rule: options.alpha0,
+        global,
+    };
+    (local.crown, outcome)
 }
 
 fn assemble(
