@@ -21,7 +21,7 @@ pub enum Method {
         criterion: Criterion,
     },
     /// The cells interior at `alpha0`, each defect then repaired where it is
-    /// ([`crate::alpha_search::local`]).
+    /// ([`crate::alpha_search::local()`]).
     Local {
         /// `alpha0` and the repair's switches.
         options: LocalOptions,

@@ -137,7 +137,7 @@ impl Prepared {
     }
 
     /// The crown by the local method: the cells interior at `alpha0`, each defect repaired
-    /// where it is (see [`alpha_search::local`]).
+    /// where it is (see [`alpha_search::local()`]).
     pub fn local(&self, options: LocalOptions) -> LocalCrown {
         let (t, k, r) = (&self.triangulation, &self.complex, &self.radii);
         let l = alpha_search::local(t, k, r, &self.recentred.points, options);

@@ -29,7 +29,7 @@ pub fn boundary_faces(t: &Triangulation, interior: &[bool]) -> Vec<[u32; 3]> {
 const VOLUME_CHUNK: usize = 1 << 14;
 
 /// Volume of the solid: the sum of the interior cells' volumes, summed in parallel over chunks of
-/// [`VOLUME_CHUNK`] cells, then the chunks' sums in order (the same bits on any thread count).
+/// `VOLUME_CHUNK` cells, then the chunks' sums in order (the same bits on any thread count).
 pub fn volume(t: &Triangulation, points: &[DVec3], interior: &[bool]) -> f64 {
     let sums: Vec<f64> = t
         .cells

@@ -17,7 +17,7 @@
 //! The exact evaluation needs no epsilon: the twelve coordinates are integers times `2^e` for the
 //! smallest exponent `e` among them, so the circumcentre numerator and the determinant are exact
 //! integer polynomials in them, evaluated with the minimal unsigned big integers of this module
-//! ([`Nat`]); the quotient `|num|^2 / (4 det^2)` is then rounded once, to nearest, ties to even.
+//! (`Nat`); the quotient `|num|^2 / (4 det^2)` is then rounded once, to nearest, ties to even.
 
 use std::cmp::Ordering;
 
