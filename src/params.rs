@@ -47,14 +47,6 @@ impl Method {
             compare_global: false,
         }
     }
-
-    /// `exact`, `bisect`, `fixed` or `local`: the report's `search.method`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Global { search, .. } => search.name(),
-            Method::Local { .. } => "local",
-        }
-    }
 }
 
 impl Default for Method {

@@ -143,7 +143,6 @@ impl Crown {
     pub fn report(&self) -> Report {
         let (search, alpha_squared, local) = match &self.outcome {
             Outcome::Global {
-                search,
                 criterion,
                 steps,
                 candidates,
@@ -151,7 +150,7 @@ impl Crown {
                 ..
             } => (
                 SearchReport {
-                    method: search.name().to_string(),
+                    method: self.method().to_string(),
                     criterion: criterion.name().to_string(),
                     evaluations: steps.len(),
                     candidates: *candidates,
@@ -174,7 +173,7 @@ impl Crown {
                     global: *global,
                 };
                 let search = SearchReport {
-                    method: "local".to_string(),
+                    method: self.method().to_string(),
                     criterion: Criterion::default().name().to_string(),
                     evaluations: 0,
                     candidates: 0,

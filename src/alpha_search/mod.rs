@@ -372,14 +372,21 @@ pub fn covering_alpha(complex: &Complex, radii: &Radii) -> f64 {
 /// to become covered as alpha grows. Below the covering alpha they lie outside every interior
 /// cell, so an exact answer at the covering alpha is set by them alone.
 pub fn last_covered(t: &Triangulation, complex: &Complex, radii: &Radii) -> (f64, Vec<u32>) {
-    let first: Vec<f64> = (0..t.num_vertices() as u32)
-        .into_par_iter()
-        .map(|v| smallest_radius_around(complex, radii, v))
+    let alpha = covering_alpha(complex, radii);
+    // A vertex first covered at `alpha` lies on a cell of that radius: only those cells' vertices
+    // need their stars looked at.
+    let mut last: Vec<u32> = radii
+        .cell
+        .par_iter()
+        .enumerate()
+        .filter(|&(_, &r)| r == alpha)
+        .flat_map_iter(|(c, _)| t.cells[c])
+        .filter(|&v| smallest_radius_around(complex, radii, v) == alpha)
         .collect();
-    // The same maximum as `covering_alpha`'s (max is exact and order-free).
-    let alpha = first.iter().copied().fold(0.0, f64::max);
+    last.sort_unstable();
+    last.dedup();
     let points = (0..t.vertex_of_point.len() as u32)
-        .filter(|&p| first[t.vertex_of_point[p as usize] as usize] == alpha)
+        .filter(|&p| last.binary_search(&t.vertex_of_point[p as usize]).is_ok())
         .collect();
     (alpha, points)
 }
