@@ -13,13 +13,15 @@ use serde::Serialize;
 use crate::alpha_search::{last_covered, Alpha0, Criterion, LocalOptions, LocalStats, Step};
 use crate::boundary::Mesh;
 use crate::classification::Interval;
-use crate::error::Error;
+use crate::error::{Error, SelectionError};
 use crate::manifold::ManifoldReport;
+use crate::metrics::{measure, Heights, Hull, Metrics, Projection};
 use crate::output::{write_mesh, write_points, WriteOptions};
 use crate::params::{Method, Params, Progress, Stage};
 use crate::pipeline::{prepare_with, Extracted, Prepared, Search};
 use crate::points::Cloud;
-use crate::triangulation::Backend;
+use crate::selection::{lowest, select, Selected, SelectionReport};
+use crate::triangulation::{Backend, NO_CELL};
 
 /// Seconds per stage. [`reconstruct`] fills the stages it runs; `read_s` and `write_s` are the
 /// caller's (the command line sets them), `total_s` is their sum unless the caller sets it.
@@ -27,6 +29,8 @@ use crate::triangulation::Backend;
 pub struct Timings {
     /// Reading the input (the caller's).
     pub read_s: f64,
+    /// The point selection (classes, height range, outliers, crown base).
+    pub select_s: f64,
     /// The Delaunay triangulation, read out in canonical order.
     pub triangulate_s: f64,
     /// The radii and the vertex stars.
@@ -35,6 +39,8 @@ pub struct Timings {
     pub interval_s: f64,
     /// The search and the extraction (for the local method: the repair).
     pub search_s: f64,
+    /// The metrics: the projection, the diameters, the convex hull.
+    pub metrics_s: f64,
     /// Writing the outputs (the caller's).
     pub write_s: f64,
     /// The whole run.
@@ -68,6 +74,17 @@ pub struct InputPoint {
     pub y: f64,
     /// The z coordinate.
     pub z: f64,
+}
+
+impl InputPoint {
+    pub(crate) fn of(index: u32, p: DVec3) -> InputPoint {
+        InputPoint {
+            index,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        }
+    }
 }
 
 /// How the crown was found.
@@ -113,6 +130,9 @@ pub struct Crown {
     pub(crate) source: Option<PathBuf>,
     pub(crate) interval: Option<Interval>,
     pub(crate) timings: Timings,
+    pub(crate) selection: SelectionReport,
+    pub(crate) outliers: Vec<InputPoint>,
+    pub(crate) metrics: Option<(Metrics, Projection)>,
 }
 
 impl Crown {
@@ -270,6 +290,26 @@ impl Crown {
         &self.timings
     }
 
+    /// What the point selection kept and left out.
+    pub fn selection(&self) -> &SelectionReport {
+        &self.selection
+    }
+
+    /// The points removed as statistical outliers, in input order.
+    pub fn outliers(&self) -> &[InputPoint] {
+        &self.outliers
+    }
+
+    /// The crown's metrics; `None` when [`Params::metrics`] was off.
+    pub fn metrics(&self) -> Option<&Metrics> {
+        self.metrics.as_ref().map(|(m, _)| m)
+    }
+
+    /// The crown's horizontal projection; `None` when [`Params::metrics`] was off.
+    pub fn projection(&self) -> Option<&Projection> {
+        self.metrics.as_ref().map(|(_, p)| p)
+    }
+
     /// Write the mesh to `path` in the format its extension names (`.ply` binary, `.obj`,
     /// `.off`), atomically: a failure leaves no file and an existing one untouched.
     ///
@@ -334,20 +374,34 @@ pub fn read_points(path: impl AsRef<Path>) -> Result<Cloud, Error> {
 /// [`Params::limits`]; [`Error::Triangulation`] for points with no 3D triangulation or a
 /// failed backend; [`Error::NoValidAlpha`] when the global search finds no valid alpha.
 pub fn reconstruct(points: &[DVec3], params: &Params) -> Result<Crown, Error> {
-    run(Points::Borrowed(points), 0, params)
+    let input = Input {
+        points: Points::Borrowed(points),
+        classes: None,
+        source: None,
+    };
+    run(input, 0, params)
 }
 
 /// [`reconstruct`] a cloud read by [`read_points`], taking it: its points are freed once they
-/// are triangulated, the crown remembers the file, and the memory limit counts what the reader
-/// held.
+/// are triangulated, the crown remembers the file, the memory limit counts what the reader
+/// held, and the selection's classes apply (a LAS file's classification).
 ///
 /// # Errors
 /// As [`reconstruct`].
 pub fn reconstruct_cloud(cloud: Cloud, params: &Params) -> Result<Crown, Error> {
-    let source = cloud.source;
-    let mut crown = run(Points::Owned(cloud.points), cloud.held_bytes, params)?;
-    crown.source = Some(source);
-    Ok(crown)
+    let input = Input {
+        points: Points::Owned(cloud.points),
+        classes: cloud.classes,
+        source: Some(cloud.source),
+    };
+    run(input, cloud.held_bytes, params)
+}
+
+/// What [`run`] reconstructs.
+struct Input<'a> {
+    points: Points<'a>,
+    classes: Option<Vec<u8>>,
+    source: Option<PathBuf>,
 }
 
 /// The points to reconstruct: the caller's, or ours to free after the triangulation.
@@ -365,20 +419,70 @@ impl Points<'_> {
     }
 }
 
-fn run(points: Points<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Error> {
+fn run(input: Input<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Error> {
     params.validate()?;
-    let n = points.as_slice().len() as u64;
+    let n = input.points.as_slice().len() as u64;
     params.limits.check(n, held_bytes, params.backend)?;
     let threads = params.threads;
     if threads == 0 || threads == rayon::current_num_threads() {
-        return build(points, params);
+        return selected(input, params);
     }
     // The crown does not depend on the thread count: where no pool of that size can be had,
     // the current one gives the same answer.
     match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(pool) => pool.install(|| build(points, params)),
-        Err(_) => build(points, params),
+        Ok(pool) => pool.install(|| selected(input, params)),
+        Err(_) => selected(input, params),
     }
+}
+
+/// Select the crown's points, reconstruct them, and give the crown input indices.
+fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
+    let start = Instant::now();
+    let all = input.points.as_slice();
+    let selection = select(all, input.classes.as_deref(), &params.selection);
+    let report = &selection.report;
+    if report.points_used < report.points_in && report.points_used < 4 {
+        return Err(SelectionError {
+            file: input.source,
+            report: selection.report,
+        }
+        .into());
+    }
+    let outliers = selection
+        .outliers
+        .iter()
+        .map(|&i| InputPoint::of(i, all[i as usize]))
+        .collect();
+    let subset = (report.points_used < report.points_in).then(|| {
+        selection
+            .kept
+            .iter()
+            .map(|&i| all[i as usize])
+            .collect::<Vec<_>>()
+    });
+    // The whole input when nothing was left out: no copy.
+    let points = match subset {
+        Some(subset) => Points::Owned(subset),
+        None => input.points,
+    };
+    let select_s = start.elapsed().as_secs_f64();
+    let mut crown = build(points, &selection, params)?;
+    crown.timings.select_s = select_s;
+    crown.timings.total_s += select_s;
+    crown.source = input.source;
+    crown.outliers = outliers;
+    if crown.selection.points_used < crown.selection.points_in {
+        let kept = &selection.kept;
+        for v in &mut crown.vertex_points {
+            *v = kept[*v as usize];
+        }
+        if let Outcome::Global { alpha_set_by, .. } = &mut crown.outcome {
+            for p in alpha_set_by {
+                p.index = kept[p.index as usize];
+            }
+        }
+    }
+    Ok(crown)
 }
 
 /// `f` as the stage `stage`, announced to the progress callback.
@@ -389,13 +493,22 @@ fn staged<T>(params: &Params, stage: Stage, f: impl FnOnce() -> T) -> T {
     out
 }
 
-fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
+fn build(points: Points<'_>, selection: &Selected, params: &Params) -> Result<Crown, Error> {
     let stage = Stage::Triangulate {
         points: points.as_slice().len(),
     };
     let prepared = staged(params, stage, || {
         prepare_with(points.as_slice(), params.backend, params.threads)
     })?;
+    let heights = Heights {
+        ground_z: selection.report.ground_z,
+        top_z: selection.top_z,
+        base_z: selection
+            .report
+            .crown_base
+            .z
+            .unwrap_or_else(|| lowest(points.as_slice())),
+    };
     // The recentred copy is all the rest needs.
     drop(points);
     let start = Instant::now();
@@ -410,22 +523,56 @@ fn build(points: Points<'_>, params: &Params) -> Result<Crown, Error> {
     let start = Instant::now();
     let interval = params.report.then(|| prepared.interval());
     let interval_s = start.elapsed().as_secs_f64();
-    let timings = Timings {
-        triangulate_s: prepared.triangulate_s,
-        classify_s: prepared.classify_s,
-        interval_s,
-        search_s,
-        total_s: prepared.triangulate_s + prepared.classify_s + interval_s + search_s,
-        ..Timings::default()
-    };
-    Ok(assemble(
+    let start = Instant::now();
+    let hull = params.metrics.then(|| convex_hull(&prepared));
+    let mut crown = assemble(
         &prepared,
         extracted,
         outcome,
         params.backend,
         interval,
-        timings,
-    ))
+        selection.report.clone(),
+    );
+    crown.metrics = hull.map(|hull| measure(&crown.mesh, crown.volume, crown.area, &hull, heights));
+    let metrics_s = start.elapsed().as_secs_f64();
+    crown.timings = Timings {
+        triangulate_s: prepared.triangulate_s,
+        classify_s: prepared.classify_s,
+        interval_s,
+        search_s,
+        metrics_s,
+        total_s: prepared.triangulate_s + prepared.classify_s + interval_s + search_s + metrics_s,
+        ..Timings::default()
+    };
+    Ok(crown)
+}
+
+/// The convex hull of the triangulated points: the union of the Delaunay cells, so its volume
+/// is theirs summed, and its vertices are those of the facets with no cell beyond.
+fn convex_hull(prepared: &Prepared) -> Hull {
+    let t = &prepared.triangulation;
+    let points = &prepared.recentred.points;
+    let at = |v: u32| t.position(points, v);
+    let mut on_hull = vec![false; t.num_vertices()];
+    let mut volume = 0.0;
+    for (cell, neighbors) in t.cells.iter().zip(&t.neighbors) {
+        let [a, b, c, d] = cell.map(at);
+        volume += (b - a).dot((c - a).cross(d - a)).abs() / 6.0;
+        for (i, &n) in neighbors.iter().enumerate() {
+            if n == NO_CELL {
+                for (j, &v) in cell.iter().enumerate() {
+                    if j != i {
+                        on_hull[v as usize] = true;
+                    }
+                }
+            }
+        }
+    }
+    let vertices = (0..t.num_vertices() as u32)
+        .filter(|&v| on_hull[v as usize])
+        .map(|v| prepared.original(t.point_of_vertex[v as usize]))
+        .collect();
+    Hull { volume, vertices }
 }
 
 /// The global method's crown and how it was found.
@@ -446,15 +593,7 @@ fn global(
     let (covering_alpha, last) = last_covered(t, &prepared.complex, &prepared.radii);
     let alpha_set_by = last
         .into_iter()
-        .map(|index| {
-            let p = prepared.original(index);
-            InputPoint {
-                index,
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            }
-        })
+        .map(|index| InputPoint::of(index, prepared.original(index)))
         .collect();
     let outcome = Outcome::Global {
         search,
@@ -505,7 +644,7 @@ fn assemble(
     outcome: Outcome,
     backend: Backend,
     interval: Option<Interval>,
-    timings: Timings,
+    selection: SelectionReport,
 ) -> Crown {
     let mesh = prepared.mesh(&extracted);
     let t = &prepared.triangulation;
@@ -523,6 +662,9 @@ fn assemble(
         backend,
         source: None,
         interval,
-        timings,
+        timings: Timings::default(),
+        selection,
+        outliers: Vec::new(),
+        metrics: None,
     }
 }

@@ -8,6 +8,7 @@ use crate::limits::ResourceError;
 use crate::output::WriteError;
 use crate::params::ParamsError;
 use crate::points::ReadError;
+use crate::selection::SelectionReport;
 use crate::triangulation::TriangulationError;
 
 /// Why a reconstruction failed. Every message names the file, line, point or value concerned;
@@ -37,6 +38,54 @@ pub enum Error {
     /// The parameters cannot be run ([`crate::Params::validate`]).
     #[error(transparent)]
     Params(#[from] ParamsError),
+    /// The point selection left too few points for a crown.
+    #[error(transparent)]
+    Selection(Box<SelectionError>),
+}
+
+impl From<SelectionError> for Error {
+    fn from(e: SelectionError) -> Self {
+        Error::Selection(Box::new(e))
+    }
+}
+
+/// The point selection ([`crate::Params::selection`]) left fewer than four points.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}the point selection left {} of {} points, too few for a crown ({}); \
+         loosen --classes/--drop-classes, --z-min/--z-max, --outliers or --crown-base",
+        file.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default(),
+        report.points_used, report.points_in, describe(report))]
+pub struct SelectionError {
+    /// The file the points came from, if known.
+    pub file: Option<std::path::PathBuf>,
+    /// What the selection dropped.
+    pub report: SelectionReport,
+}
+
+fn describe(r: &SelectionReport) -> String {
+    let classes: Vec<String> = r
+        .dropped_classes
+        .iter()
+        .map(|(c, n)| format!("{n} of class {c}"))
+        .collect();
+    let mut parts = Vec::new();
+    if !classes.is_empty() {
+        parts.push(format!("dropped {}", classes.join(", ")));
+    }
+    for (n, what) in [
+        (r.outside_z_range, "outside the height range"),
+        (r.outliers, "outliers"),
+        (r.stem_points, "below the crown base"),
+    ] {
+        if n > 0 {
+            parts.push(format!("{n} {what}"));
+        }
+    }
+    if parts.is_empty() {
+        "the input has too few".to_string()
+    } else {
+        parts.join("; ")
+    }
 }
 
 impl Error {
@@ -44,7 +93,7 @@ impl Error {
     /// path) rather than in a limit, the backend or the search.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Error::Read(_) | Error::Write(_) | Error::Params(_) => true,
+            Error::Read(_) | Error::Write(_) | Error::Params(_) | Error::Selection(_) => true,
             Error::Triangulation(t) => t.is_bad_input(),
             Error::Limit(_) | Error::NoValidAlpha(_) => false,
         }

@@ -99,11 +99,13 @@ mod crown;
 mod error;
 pub mod limits;
 pub mod manifold;
+pub mod metrics;
 pub mod output;
 mod params;
 pub mod pipeline;
 pub mod points;
 pub mod report;
+pub mod selection;
 mod synthetic;
 pub mod triangulation;
 
@@ -113,15 +115,17 @@ pub use classification::Interval;
 pub use crown::{
     read_points, reconstruct, reconstruct_cloud, Crown, GlobalComparison, InputPoint, Timings,
 };
-pub use error::Error;
+pub use error::{Error, SelectionError};
 /// The vector type of every point and vertex (the `glam` crate's), re-exported so callers need
 /// no dependency of their own.
 pub use glam::DVec3;
 pub use limits::Limits;
 pub use manifold::{Defect, ManifoldCounts, ManifoldReport};
+pub use metrics::{Metrics, Projection};
 pub use output::{read_mesh, MeshFormat, MeshReadError, WriteOptions};
 pub use params::{Method, Params, ParamsError, Progress, ProgressFn, Stage};
 pub use pipeline::Search;
 pub use points::{Cloud, Format};
 pub use report::{LocalReport, Report, SearchReport};
+pub use selection::{Classes, CrownBase, Outliers, Selection, SelectionReport};
 pub use triangulation::Backend;

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use crate::alpha_search::{Alpha0, Criterion, LocalOptions};
 use crate::limits::{Limits, DEFAULT_MAX_POINTS};
 use crate::pipeline::Search;
+use crate::selection::{Selection, SelectionParamsError};
 use crate::triangulation::Backend;
 
 /// How the crown is found.
@@ -129,6 +130,11 @@ pub struct Params {
     /// `alpha_squared` are `None`. Default `true`; the command line turns it off unless
     /// `--report` is given.
     pub report: bool,
+    /// Which points make the crown (classes, height range, outliers, crown base).
+    pub selection: Selection,
+    /// Measure the crown ([`crate::Metrics`]): its projection, diameters and convex hull.
+    /// Default `true`.
+    pub metrics: bool,
     /// Called as the stages begin, progress and end.
     pub progress: Option<ProgressFn>,
 }
@@ -145,6 +151,8 @@ impl Default for Params {
                 memory_is_default: false,
             },
             report: true,
+            selection: Selection::default(),
+            metrics: true,
             progress: None,
         }
     }
@@ -158,6 +166,8 @@ impl fmt::Debug for Params {
             .field("threads", &self.threads)
             .field("limits", &self.limits)
             .field("report", &self.report)
+            .field("selection", &self.selection)
+            .field("metrics", &self.metrics)
             .field("progress", &self.progress.as_ref().map(|_| "Fn(Progress)"))
             .finish()
     }
@@ -176,6 +186,9 @@ pub enum ParamsError {
     /// A rule for `alpha0` whose factor or share is out of range.
     #[error("the alpha0 rule {0:?} needs a positive finite factor and shares in (0, 1]")]
     Alpha0Rule(Alpha0),
+    /// A point selection that cannot be run.
+    #[error(transparent)]
+    Selection(#[from] SelectionParamsError),
 }
 
 impl Params {
@@ -191,6 +204,12 @@ impl Params {
         self
     }
 
+    /// These parameters with `selection`.
+    pub fn with_selection(mut self, selection: Selection) -> Params {
+        self.selection = selection;
+        self
+    }
+
     /// These parameters with a progress callback.
     pub fn on_progress(mut self, f: impl Fn(Progress) + Send + Sync + 'static) -> Params {
         self.progress = Some(Arc::new(f));
@@ -202,6 +221,7 @@ impl Params {
     /// # Errors
     /// A [`ParamsError`] naming the value.
     pub fn validate(&self) -> Result<(), ParamsError> {
+        self.selection.validate()?;
         let radius = |r: f64| r.is_finite() && r > 0.0;
         let share = |q: f64| q > 0.0 && q <= 1.0;
         match self.method {

@@ -11,7 +11,9 @@ use crate::alpha_search::{Criterion, LocalStats, Step};
 use crate::classification::Interval;
 use crate::crown::{Crown, GlobalComparison, InputPoint, Outcome, Timings};
 use crate::manifold::ManifoldReport;
+use crate::metrics::Metrics;
 use crate::output::{write_atomically, WriteError};
+use crate::selection::SelectionReport;
 
 /// How alpha was chosen.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -71,6 +73,10 @@ pub struct Report {
     pub volume: f64,
     /// The surface area.
     pub area: f64,
+    /// Which points made the crown and what was left out.
+    pub selection: SelectionReport,
+    /// The crown's metrics (None where [`crate::Params::metrics`] was off).
+    pub metrics: Option<Metrics>,
     /// Seconds per stage.
     pub timings: Timings,
     /// What the local method did (`--method local`).
@@ -198,6 +204,8 @@ impl Crown {
             valid: self.valid,
             manifold: self.manifold.clone(),
             boundary_points: self.vertex_points.len(),
+            selection: self.selection.clone(),
+            metrics: self.metrics().copied(),
             volume: self.volume,
             area: self.area,
             timings: self.timings,

@@ -369,7 +369,7 @@ mod with_cgal {
         // Every point 1 to 4 times, shuffled.
         let mut dup: Vec<DVec3> = base
             .iter()
-            .flat_map(|&p| std::iter::repeat(p).take(1 + rng.below(4) as usize))
+            .flat_map(|&p| std::iter::repeat_n(p, 1 + rng.below(4) as usize))
             .collect();
         for i in (1..dup.len()).rev() {
             dup.swap(i, rng.below(i as u64 + 1) as usize);

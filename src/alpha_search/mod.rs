@@ -478,7 +478,7 @@ pub fn sweep(
         while next < n && radii.cell[order[next] as usize] == a {
             sweep.add(order[next] as usize);
             next += 1;
-            if next % tick == 0 {
+            if next.is_multiple_of(tick) {
                 progress(next as f64 / n as f64);
             }
         }

@@ -17,7 +17,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Reconstruct the crown mesh of a point cloud.
-    Reconstruct(ReconstructArgs),
+    Reconstruct(Box<ReconstructArgs>),
     /// Print the alpha interval [A, B] = [0.9 r_min, 1.1 r_max] of a point cloud.
     Interval(InputArgs),
     /// Triangulate a point cloud and print counts and time.
@@ -146,6 +146,84 @@ pub struct ReconstructArgs {
     /// Write the boundary points alone (.xyz/.txt/.csv/.asc or .ply).
     #[arg(long, value_name = "FILE")]
     pub boundary_points: Option<PathBuf>,
+    #[command(flatten)]
+    pub selection: SelectionArgs,
+    /// Write the crown's horizontal projection (the union of its projected triangles) as a
+    /// GeoJSON FeatureCollection, in the input's coordinates.
+    #[arg(long, value_name = "FILE.geojson")]
+    pub projection: Option<PathBuf>,
+}
+
+/// Which points make the crown (docs/METRICS.md).
+#[derive(Debug, Args)]
+pub struct SelectionArgs {
+    /// Keep only the LAS/LAZ points of these classes (comma-separated class numbers).
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        conflicts_with = "drop_classes"
+    )]
+    pub classes: Option<Vec<u8>>,
+    /// Drop the LAS/LAZ points of these classes (comma-separated), or `none` to keep every
+    /// point [default: 2,7,18: ground and noise].
+    #[arg(long, value_name = "LIST|none", value_parser = parse_class_list)]
+    pub drop_classes: Option<ClassList>,
+    /// Drop the points below this z (the input's coordinates).
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    pub z_min: Option<f64>,
+    /// Drop the points above this z.
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    pub z_max: Option<f64>,
+    /// Where the crown starts: `auto` (from the vertical profile of the points), a height in
+    /// metres above the ground (class-2 points under the tree, else its lowest point), or `none`.
+    /// The points below it are the stem, left out of the crown.
+    #[arg(long, value_name = "auto|H|none", default_value = "none", value_parser = parse_crown_base)]
+    pub crown_base: crownshape::CrownBase,
+    /// Remove statistical outliers first: points whose mean distance to their K nearest
+    /// neighbours is over the mean by N standard deviations.
+    #[arg(long)]
+    pub outliers: bool,
+    /// Outlier removal's neighbours K.
+    #[arg(long, value_name = "K", default_value_t = crownshape::selection::outliers::DEFAULT_K, requires = "outliers")]
+    pub outliers_k: usize,
+    /// Outlier removal's standard deviations N.
+    #[arg(long, value_name = "N", default_value_t = crownshape::selection::outliers::DEFAULT_SIGMAS, requires = "outliers")]
+    pub outliers_sigmas: f64,
+    /// Write the removed outliers (.xyz/.txt/.csv/.asc or .ply).
+    #[arg(long, value_name = "FILE", requires = "outliers")]
+    pub outliers_out: Option<PathBuf>,
+}
+
+/// A list of LAS classes given on the command line (`none`: the empty list).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ClassList(pub Vec<u8>);
+
+fn parse_class_list(s: &str) -> Result<ClassList, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(ClassList(Vec::new()));
+    }
+    s.split(',')
+        .map(|c| {
+            c.trim()
+                .parse::<u8>()
+                .map_err(|_| format!("`{c}` is not a LAS class number (0-255)"))
+        })
+        .collect::<Result<_, _>>()
+        .map(ClassList)
+}
+
+fn parse_crown_base(s: &str) -> Result<crownshape::CrownBase, String> {
+    match s {
+        "auto" => Ok(crownshape::CrownBase::Auto),
+        "none" => Ok(crownshape::CrownBase::None),
+        h => match h.parse::<f64>() {
+            Ok(h) if h.is_finite() && h >= 0.0 => Ok(crownshape::CrownBase::Height(h)),
+            _ => Err(format!(
+                "`{h}` is neither auto, none nor a height in metres >= 0"
+            )),
+        },
+    }
 }
 
 #[derive(Debug, Args)]

@@ -64,7 +64,7 @@ pub fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
-        Command::Reconstruct(a) => reconstruct::run(a),
+        Command::Reconstruct(a) => reconstruct::run(*a),
         Command::Interval(a) => interval(a),
         Command::Triangulate(a) => triangulate(a),
         Command::Spectrum(a) => spectrum(a),

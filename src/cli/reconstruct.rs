@@ -9,11 +9,11 @@ use anyhow::{bail, Result};
 
 use crownshape::output::{check_target, MeshFormat, PointFormat};
 use crownshape::{
-    reconstruct_cloud, Alpha0, Criterion, Crown, LocalOptions, Method, Params, ParamsError, Search,
-    WriteOptions,
+    reconstruct_cloud, Alpha0, Classes, Criterion, Crown, LocalOptions, Method, Outliers, Params,
+    ParamsError, Search, Selection, WriteOptions,
 };
 
-use super::args::{MethodArg, ReconstructArgs, SearchArg};
+use super::args::{MethodArg, ReconstructArgs, SearchArg, SelectionArgs};
 use super::progress::{note, reporter};
 use super::{backend, exit, in_context, limits, read_cloud, refuse_input, UsageError};
 
@@ -22,6 +22,8 @@ struct Outputs {
     mesh: PathBuf,
     report: Option<PathBuf>,
     boundary_points: Option<PathBuf>,
+    projection: Option<PathBuf>,
+    outliers: Option<PathBuf>,
     options: WriteOptions,
 }
 
@@ -43,6 +45,7 @@ pub fn run(a: ReconstructArgs) -> Result<ExitCode> {
         note(a.common.quiet, &format!("writing {}", p.display()));
         crown.write_boundary_points(p, &outputs.options)?;
     }
+    write_selection_outputs(&crown, &outputs, a.common.quiet)?;
     let write_s = start.elapsed().as_secs_f64();
     let total_s = total.elapsed().as_secs_f64();
     if let Some(p) = &outputs.report {
@@ -74,15 +77,26 @@ fn outputs(a: &ReconstructArgs) -> Result<Outputs> {
         refuse_input(input, p, "report")?;
         check_target(p)?;
     }
-    if let Some(p) = &a.boundary_points {
-        refuse_input(input, p, "boundary points file")?;
-        PointFormat::from_path(p)?;
+    for (p, what) in [
+        (&a.boundary_points, "boundary points file"),
+        (&a.selection.outliers_out, "outliers file"),
+    ] {
+        if let Some(p) = p {
+            refuse_input(input, p, what)?;
+            PointFormat::from_path(p)?;
+            check_target(p)?;
+        }
+    }
+    if let Some(p) = &a.projection {
+        refuse_input(input, p, "projection")?;
         check_target(p)?;
     }
     Ok(Outputs {
         mesh,
         report: a.report.clone(),
         boundary_points: a.boundary_points.clone(),
+        projection: a.projection.clone(),
+        outliers: a.selection.outliers_out.clone(),
         options: WriteOptions { ascii: a.ascii },
     })
 }
@@ -157,6 +171,8 @@ fn params(a: &ReconstructArgs) -> Result<Params> {
         limits: limits(&a.common.limits),
         // Only the report names the interval and alpha_squared.
         report: a.report.is_some(),
+        selection: selection(&a.selection),
+        metrics: true,
         progress: None,
     }
     .on_progress(reporter(a.common.quiet));
@@ -166,6 +182,59 @@ fn params(a: &ReconstructArgs) -> Result<Params> {
         UsageError(format!("{}{e}", if flag { "--" } else { "" }))
     })?;
     Ok(params)
+}
+
+/// The selection flags as a [`Selection`].
+pub(super) fn selection(a: &SelectionArgs) -> Selection {
+    let classes = match (&a.classes, &a.drop_classes) {
+        (Some(keep), _) => Classes::Keep(keep.clone()),
+        (None, Some(drop)) => Classes::Drop(drop.0.clone()),
+        (None, None) => Classes::default(),
+    };
+    Selection {
+        classes,
+        z_min: a.z_min,
+        z_max: a.z_max,
+        outliers: a.outliers.then_some(Outliers {
+            k: a.outliers_k,
+            sigmas: a.outliers_sigmas,
+        }),
+        crown_base: a.crown_base,
+    }
+}
+
+/// The projection's GeoJSON and the outliers' points, where asked for.
+fn write_selection_outputs(crown: &Crown, outputs: &Outputs, quiet: bool) -> Result<()> {
+    if let (Some(p), Some(projection)) = (&outputs.projection, crown.projection()) {
+        note(quiet, &format!("writing {}", p.display()));
+        let mut properties = geojson::JsonObject::new();
+        if let Some(m) = crown.metrics() {
+            if let serde_json::Value::Object(m) = serde_json::to_value(m)? {
+                properties = m;
+            }
+        }
+        if let Some(source) = crown.source() {
+            properties.insert("source".into(), source.display().to_string().into());
+        }
+        projection.write_geojson(p, Some(properties))?;
+    }
+    if let Some(p) = &outputs.outliers {
+        note(
+            quiet,
+            &format!(
+                "writing {} outliers to {}",
+                crown.outliers().len(),
+                p.display()
+            ),
+        );
+        let points: Vec<crownshape::DVec3> = crown
+            .outliers()
+            .iter()
+            .map(|q| crownshape::DVec3::new(q.x, q.y, q.z))
+            .collect();
+        crownshape::output::write_points(p, &points, &outputs.options)?;
+    }
+    Ok(())
 }
 
 /// A fixed alpha may give an invalid boundary: written, with a warning. The local method's

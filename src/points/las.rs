@@ -31,13 +31,17 @@ const EVLR_HEADER_LEN: u64 = 60;
 /// Offset of the record length (a `u64`) within an extended VLR's header.
 const EVLR_LENGTH_OFFSET: u64 = 20;
 
+/// What a LAS or LAZ file holds for us: the points, each point's classification (the class
+/// number, without the legacy formats' flag bits), and whether the file was compressed.
+pub(crate) struct LasPoints {
+    pub points: Vec<DVec3>,
+    pub classes: Vec<u8>,
+    pub format: Format,
+}
+
 /// Reads the points of a LAS or LAZ file of `file_len` bytes from `input` (positioned anywhere),
 /// and whether it was compressed. `path` is only used in errors.
-pub(crate) fn read_las<R>(
-    path: &Path,
-    mut input: R,
-    file_len: u64,
-) -> Result<(Vec<DVec3>, Format), ReadError>
+pub(crate) fn read_las<R>(path: &Path, mut input: R, file_len: u64) -> Result<LasPoints, ReadError>
 where
     R: Read + Seek + Send + Sync + 'static,
 {
@@ -344,7 +348,7 @@ fn check_chunk_table<R: Read + Seek>(
 
 /// Whether an end offset overflowed (`None`) or lies past `limit`.
 fn overflows_or_exceeds(end: Option<u64>, limit: u64) -> bool {
-    end.map_or(true, |end| end > limit)
+    end.is_none_or(|end| end > limit)
 }
 
 fn read_checked<R>(
@@ -352,7 +356,7 @@ fn read_checked<R>(
     raw: &las::raw::Header,
     file_len: u64,
     input: R,
-) -> Result<(Vec<DVec3>, Format), ReadError>
+) -> Result<LasPoints, ReadError>
 where
     R: Read + Seek + Send + Sync + 'static,
 {
@@ -391,6 +395,7 @@ where
         declared
     };
     let mut points = Vec::with_capacity(usize::try_from(hint).unwrap_or(0));
+    let mut classes = Vec::with_capacity(points.capacity());
     let batch_points = (BATCH_BYTES / record_len.max(1)).clamp(1, BATCH);
     while (points.len() as u64) < declared {
         let first = points.len() as u64;
@@ -415,6 +420,7 @@ where
                 .zip(batch.z())
                 .map(|((x, y), z)| DVec3::new(x, y, z)),
         );
+        classes.extend(batch.classification());
     }
     let found = points.len() as u64;
     if found != declared {
@@ -425,7 +431,11 @@ where
         });
     }
     let format = if compressed { Format::Laz } else { Format::Las };
-    Ok((points, format))
+    Ok(LasPoints {
+        points,
+        classes,
+        format,
+    })
 }
 
 /// Whether a `las` error is the data running out.

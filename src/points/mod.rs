@@ -77,6 +77,9 @@ impl Format {
 pub struct Cloud {
     /// The points, in file order, with coordinates exactly as the file states them.
     pub points: Vec<DVec3>,
+    /// Each point's classification, for the formats that have one (LAS and LAZ): the ASPRS class
+    /// number (2 ground, 7 and 18 noise), without the legacy point formats' flag bits.
+    pub classes: Option<Vec<u8>>,
     /// The format the file was read as. For `.las` and `.laz` files this is what the header says
     /// (a compressed file named `.las` reads as [`Format::Laz`]).
     pub format: Format,
@@ -112,11 +115,11 @@ pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
             path: path.to_path_buf(),
         });
     }
-    let (points, format, held_bytes) = match format {
+    let (points, classes, format, held_bytes) = match format {
         Format::Text | Format::Ply => {
             let bytes = read_bytes(path)?;
-            let (points, format) = parse_bytes(path, &bytes, format)?;
-            (points, format, bytes.len() as u64)
+            let (points, classes, format) = parse_bytes(path, &bytes, format)?;
+            (points, classes, format, bytes.len() as u64)
         }
         Format::Las | Format::Laz => {
             let mut file = std::fs::File::open(path).map_err(|e| ReadError::io(path, e))?;
@@ -124,13 +127,14 @@ pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
             let n = read_prefix(&mut file, &mut head).map_err(|e| ReadError::io(path, e))?;
             check_content(path, &head[..n], format)?;
             let len = file.metadata().map_err(|e| ReadError::io(path, e))?.len();
-            let (points, format) = las::read_las(path, std::io::BufReader::new(file), len)?;
-            (points, format, 0)
+            let las = las::read_las(path, std::io::BufReader::new(file), len)?;
+            (las.points, Some(las.classes), las.format, 0)
         }
     };
     validate::validate(path, &points)?;
     Ok(Cloud {
         points,
+        classes,
         format,
         source: path.to_path_buf(),
         held_bytes,
@@ -145,10 +149,11 @@ pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
 ///
 /// As [`read_points`].
 pub fn read_points_from(bytes: &[u8], format: Format, name: &Path) -> Result<Cloud, ReadError> {
-    let (points, format) = parse_bytes(name, bytes, format)?;
+    let (points, classes, format) = parse_bytes(name, bytes, format)?;
     validate::validate(name, &points)?;
     Ok(Cloud {
         points,
+        classes,
         format,
         source: name.to_path_buf(),
         held_bytes: bytes.len() as u64,
@@ -164,18 +169,18 @@ fn format_of(path: &Path) -> Result<Format, ReadError> {
     })
 }
 
-fn parse_bytes(
-    path: &Path,
-    bytes: &[u8],
-    format: Format,
-) -> Result<(Vec<DVec3>, Format), ReadError> {
+/// Points, their classes where the format has them, and the format read.
+type Parsed = (Vec<DVec3>, Option<Vec<u8>>, Format);
+
+fn parse_bytes(path: &Path, bytes: &[u8], format: Format) -> Result<Parsed, ReadError> {
     check_content(path, bytes, format)?;
     match format {
-        Format::Text => Ok((text::parse_text(path, bytes)?, Format::Text)),
-        Format::Ply => Ok((ply::parse_ply(path, bytes)?, Format::Ply)),
+        Format::Text => Ok((text::parse_text(path, bytes)?, None, Format::Text)),
+        Format::Ply => Ok((ply::parse_ply(path, bytes)?, None, Format::Ply)),
         Format::Las | Format::Laz => {
             let len = bytes.len() as u64;
-            las::read_las(path, std::io::Cursor::new(bytes.to_vec()), len)
+            let las = las::read_las(path, std::io::Cursor::new(bytes.to_vec()), len)?;
+            Ok((las.points, Some(las.classes), las.format))
         }
     }
 }

@@ -184,7 +184,7 @@ fn split_fields(text: &str) -> Result<[&str; 3], LineProblem> {
             pos = skip_blanks(pos);
             if b.get(pos).copied().is_some_and(is_delimiter) {
                 pos = skip_blanks(pos + 1);
-                if !b.get(pos).is_some_and(|&c| !is_delimiter(c)) {
+                if b.get(pos).is_none_or(|&c| is_delimiter(c)) {
                     return Err(LineProblem::EmptyField { field: k + 1 });
                 }
             }
