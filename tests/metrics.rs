@@ -102,7 +102,11 @@ fn stem_under_cone(junction: f64) -> Vec<DVec3> {
         let h = 5.0 * ((i * 7919) % 30000) as f64 / 30000.0;
         let radius = 2.0 * (1.0 - h / 5.0);
         let inside = ((i * 104_729) % 1000) as f64 / 1000.0;
-        let r = if i % 3 == 0 { radius * inside.sqrt() } else { radius };
+        let r = if i % 3 == 0 {
+            radius * inside.sqrt()
+        } else {
+            radius
+        };
         points.push(DVec3::new(r * t.cos(), r * t.sin(), junction + h));
     }
     points
@@ -117,7 +121,9 @@ fn auto_crown_base_finds_the_junction_of_a_stem_under_a_cone() {
         ..Selection::default()
     };
     for method in [Method::GLOBAL, Method::local()] {
-        let p = params().with_method(method).with_selection(selection.clone());
+        let p = params()
+            .with_method(method)
+            .with_selection(selection.clone());
         let crown = reconstruct(&points, &p).unwrap();
         let s = crown.selection();
         let base = s.crown_base.z.expect("a crown base");
@@ -129,10 +135,16 @@ fn auto_crown_base_finds_the_junction_of_a_stem_under_a_cone() {
         assert!((m.crown_length + m.crown_base_height - m.tree_height).abs() < 1e-9);
         // The stem's points are out: the crown is the cone, projected a disc of radius 2.
         assert_eq!(s.stem_points, points.iter().filter(|p| p.z < base).count());
-        assert!((m.projected_area - 4.0 * PI).abs() < 0.05 * 4.0 * PI, "{m:?}");
+        assert!(
+            (m.projected_area - 4.0 * PI).abs() < 0.05 * 4.0 * PI,
+            "{m:?}"
+        );
         assert!((m.diameter_max - 4.0).abs() < 0.05, "{m:?}");
         // The cone's volume, pi r^2 h / 3, which the hull of its points is close to.
-        assert!((m.hull_volume - PI * 4.0 * 5.0 / 3.0).abs() < 0.05 * 20.9, "{m:?}");
+        assert!(
+            (m.hull_volume - PI * 4.0 * 5.0 / 3.0).abs() < 0.05 * 20.9,
+            "{m:?}"
+        );
     }
 }
 
@@ -163,8 +175,14 @@ fn raster_area(crown: &Crown, n: usize) -> f64 {
             continue;
         }
         let cell = |v: f64, lo: f64| (((v - lo) / h - 0.5).max(0.0) as usize).min(n - 1);
-        let (i0, i1) = (cell(a.0.min(b.0).min(c.0), lo.0), cell(a.0.max(b.0).max(c.0), lo.0) + 1);
-        let (j0, j1) = (cell(a.1.min(b.1).min(c.1), lo.1), cell(a.1.max(b.1).max(c.1), lo.1) + 1);
+        let (i0, i1) = (
+            cell(a.0.min(b.0).min(c.0), lo.0),
+            cell(a.0.max(b.0).max(c.0), lo.0) + 1,
+        );
+        let (j0, j1) = (
+            cell(a.1.min(b.1).min(c.1), lo.1),
+            cell(a.1.max(b.1).max(c.1), lo.1) + 1,
+        );
         for j in j0..=j1.min(n - 1) {
             for i in i0..=i1.min(n - 1) {
                 let p = (lo.0 + (i as f64 + 0.5) * h, lo.1 + (j as f64 + 0.5) * h);
@@ -180,7 +198,10 @@ fn raster_area(crown: &Crown, n: usize) -> f64 {
 /// The convex hull volume of `points` by quickhull (`chull`), relative to the first point.
 fn quickhull_volume(points: &[DVec3]) -> f64 {
     let o = points[0];
-    let local: Vec<Vec<f64>> = points.iter().map(|p| (*p - o).to_array().to_vec()).collect();
+    let local: Vec<Vec<f64>> = points
+        .iter()
+        .map(|p| (*p - o).to_array().to_vec())
+        .collect();
     chull::ConvexHullWrapper::try_new(&local, None)
         .expect("a 3D hull")
         .volume()
@@ -208,7 +229,11 @@ fn every_shared_scan_projected_area_and_hull_check_out() {
         // at 250 x 250 (or both already within 0.2%).
         let coarse = (raster_area(&crown, 250) - m.projected_area).abs() / m.projected_area;
         let fine = (raster_area(&crown, 1000) - m.projected_area).abs() / m.projected_area;
-        assert!(fine < 0.01, "{name}: raster {fine} off {}", m.projected_area);
+        assert!(
+            fine < 0.01,
+            "{name}: raster {fine} off {}",
+            m.projected_area
+        );
         assert!(fine <= coarse || fine < 0.002, "{name}: {coarse} -> {fine}");
         // The hull of the crown's points, by quickhull, against the Delaunay cells' sum.
         let used: Vec<DVec3> = if crown.selection().points_used == points.len() {
@@ -233,7 +258,10 @@ fn every_shared_scan_projected_area_and_hull_check_out() {
         );
         // (The union's coordinates are snapped to i_overlay's integer grid: 1e-9 relative.)
         assert!(m.hull_volume >= m.crown_volume * (1.0 - 1e-12));
-        assert!(m.hull_projected_area >= m.projected_area * (1.0 - 1e-9), "{name}: {m:?}");
+        assert!(
+            m.hull_projected_area >= m.projected_area * (1.0 - 1e-9),
+            "{name}: {m:?}"
+        );
         assert!(m.diameter_max >= m.diameter_mean && m.diameter_mean > 0.0);
         eprintln!(
             "{name}: projected {:.4} (raster {coarse:.2e} -> {fine:.2e}), hull {:.4}",
@@ -296,13 +324,21 @@ fn metrics_do_not_move_with_the_tree() {
         let close = |a: f64, b: f64, t: f64| (a - b).abs() <= t * b.abs().max(1.0);
         for (name, a, b) in [
             ("tree_height", m.tree_height, base.tree_height),
-            ("crown_base_height", m.crown_base_height, base.crown_base_height),
+            (
+                "crown_base_height",
+                m.crown_base_height,
+                base.crown_base_height,
+            ),
             ("crown_length", m.crown_length, base.crown_length),
             ("crown_volume", m.crown_volume, base.crown_volume),
             ("crown_area", m.crown_area, base.crown_area),
             ("projected_area", m.projected_area, base.projected_area),
             ("hull_volume", m.hull_volume, base.hull_volume),
-            ("hull_projected_area", m.hull_projected_area, base.hull_projected_area),
+            (
+                "hull_projected_area",
+                m.hull_projected_area,
+                base.hull_projected_area,
+            ),
             ("diameter_max", m.diameter_max, base.diameter_max),
         ] {
             assert!(close(a, b, tolerance), "{what} {name}: {a} vs {b}");
@@ -405,7 +441,10 @@ fn the_command_line_reports_selection_and_metrics_and_writes_the_projection() {
     }
     let want = m["projected_area"].as_f64().unwrap();
     assert!((area - want).abs() < 1e-9 * want, "{area} vs {want}");
-    assert_eq!(fc.features[0].property("projected_area").unwrap(), &m["projected_area"]);
+    assert_eq!(
+        fc.features[0].property("projected_area").unwrap(),
+        &m["projected_area"]
+    );
 
     // Bad selections are usage errors (exit 2) that name the flag's value.
     let bad_ply = out("bad.ply");
@@ -418,7 +457,12 @@ fn the_command_line_reports_selection_and_metrics_and_writes_the_projection() {
         let mut args = vec!["reconstruct", sample.to_str().unwrap(), "-o", &bad_ply];
         args.extend_from_slice(bad);
         let o = crownshape(&args);
-        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{bad:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(!dir.path().join("bad.ply").exists());
     }
     // A selection that leaves nothing: an error naming the file and what was dropped.
@@ -432,7 +476,10 @@ fn the_command_line_reports_selection_and_metrics_and_writes_the_projection() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("sample_tree.xyz") && err.contains("outside the height range"), "{err}");
+    assert!(
+        err.contains("sample_tree.xyz") && err.contains("outside the height range"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -441,7 +488,13 @@ fn ground_points_of_a_classified_plot_are_dropped_by_default() {
         return;
     };
     let cloud = read_points(&path).unwrap();
-    let ground = cloud.classes.as_ref().unwrap().iter().filter(|&&c| c == 2).count();
+    let ground = cloud
+        .classes
+        .as_ref()
+        .unwrap()
+        .iter()
+        .filter(|&&c| c == 2)
+        .count();
     assert_eq!(ground, 5820);
     let crown = reconstruct_cloud(cloud, &Params::default()).unwrap();
     let s = crown.selection();
