@@ -50,6 +50,7 @@ fn end_to_end(input: &Path, output: &Path, backend: Backend, threads: usize) -> 
         backend,
         threads,
         report: false,
+        metrics: false,
         ..Params::default()
     };
     pool.install(|| {

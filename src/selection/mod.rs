@@ -190,13 +190,20 @@ pub(crate) fn select(points: &[DVec3], classes: Option<&[u8]>, selection: &Selec
             }
         });
     }
-    let tree: Vec<DVec3> = kept.iter().map(|&i| points[i as usize]).collect();
-    let (ground_z, ground_source) = match ground_under(&tree, &ground) {
+    let tree = || kept.iter().map(|&i| points[i as usize]);
+    let (lo, hi) = tree().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(p), hi.max(p)),
+    );
+    let (ground_z, ground_source) = match ground_under(lo, hi, &ground) {
         Some(z) => (z, "ground points"),
-        None => (lowest(&tree), "lowest point"),
+        None => (lo.z, "lowest point"),
     };
-    let top_z = tree.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-    let rule = selection.crown_base.find(&tree, ground_z);
+    let rule = match selection.crown_base {
+        // Only the profile needs the tree's points by themselves.
+        CrownBase::Auto => CrownBase::Auto.find(&tree().collect::<Vec<_>>(), ground_z),
+        other => other.find(&[], ground_z),
+    };
     let before = kept.len();
     if let Some(base) = rule.z {
         kept.retain(|&i| points[i as usize].z >= base);
@@ -215,7 +222,7 @@ pub(crate) fn select(points: &[DVec3], classes: Option<&[u8]>, selection: &Selec
     Selected {
         kept,
         outliers: removed,
-        top_z,
+        top_z: hi.z,
         report,
     }
 }
@@ -225,16 +232,9 @@ pub(crate) fn lowest(points: &[DVec3]) -> f64 {
     points.iter().map(|p| p.z).fold(f64::INFINITY, f64::min)
 }
 
-/// The median z of the ground points under the tree: those inside the horizontal bounding box of
-/// the tree's points and not above its lowest point. `None` when there are none.
-fn ground_under(tree: &[DVec3], ground: &[DVec3]) -> Option<f64> {
-    if tree.is_empty() || ground.is_empty() {
-        return None;
-    }
-    let (lo, hi) = tree.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-    );
+/// The median z of the ground points under the tree, whose points span the box `[lo, hi]`: those
+/// inside its horizontal extent and not above its lowest point. `None` when there are none.
+fn ground_under(lo: DVec3, hi: DVec3, ground: &[DVec3]) -> Option<f64> {
     let mut z: Vec<f64> = ground
         .iter()
         .filter(|g| g.x >= lo.x && g.x <= hi.x && g.y >= lo.y && g.y <= hi.y && g.z <= lo.z)
