@@ -97,6 +97,7 @@ pub mod boundary;
 pub mod classification;
 mod crown;
 mod error;
+pub mod forest;
 pub mod limits;
 pub mod manifold;
 pub mod metrics;

@@ -25,6 +25,9 @@ pub enum Command {
     /// The alpha spectrum as a curve: at sampled critical values, validity, defects, faces,
     /// boundary points, components and volume.
     Spectrum(SpectrumArgs),
+    /// A crown for every tree of a segmented plot (or of one file per tree): one table, a map
+    /// layer and a mesh per tree.
+    Forest(Box<ForestArgs>),
     /// Time CGAL's Delaunay triangulation, CGAL's alpha shapes and crownshape end to end, side
     /// by side (medians of several runs; a markdown table on stdout).
     Bench(BenchArgs),
@@ -109,6 +112,28 @@ pub struct ReconstructArgs {
     /// directory.
     #[arg(short, long, value_name = "MESH")]
     pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub method: MethodArgs,
+    /// Write PLY as ASCII instead of binary.
+    #[arg(long)]
+    pub ascii: bool,
+    /// Write a JSON report of the run.
+    #[arg(long, value_name = "R.json")]
+    pub report: Option<PathBuf>,
+    /// Write the boundary points alone (.xyz/.txt/.csv/.asc or .ply).
+    #[arg(long, value_name = "FILE")]
+    pub boundary_points: Option<PathBuf>,
+    #[command(flatten)]
+    pub selection: SelectionArgs,
+    /// Write the crown's horizontal projection (the union of its projected triangles) as a
+    /// GeoJSON FeatureCollection, in the input's coordinates.
+    #[arg(long, value_name = "FILE.geojson")]
+    pub projection: Option<PathBuf>,
+}
+
+/// How the crown is found (both `reconstruct` and `forest`).
+#[derive(Debug, Args)]
+pub struct MethodArgs {
     /// Use this alpha (a radius, in the input's units) instead of searching.
     #[arg(long, value_name = "R", conflicts_with = "search")]
     pub alpha: Option<f64>,
@@ -137,21 +162,6 @@ pub struct ReconstructArgs {
     /// (a little tighter, less stable under noise; see docs/LOCAL_ALPHA.md).
     #[arg(long)]
     pub carve: bool,
-    /// Write PLY as ASCII instead of binary.
-    #[arg(long)]
-    pub ascii: bool,
-    /// Write a JSON report of the run.
-    #[arg(long, value_name = "R.json")]
-    pub report: Option<PathBuf>,
-    /// Write the boundary points alone (.xyz/.txt/.csv/.asc or .ply).
-    #[arg(long, value_name = "FILE")]
-    pub boundary_points: Option<PathBuf>,
-    #[command(flatten)]
-    pub selection: SelectionArgs,
-    /// Write the crown's horizontal projection (the union of its projected triangles) as a
-    /// GeoJSON FeatureCollection, in the input's coordinates.
-    #[arg(long, value_name = "FILE.geojson")]
-    pub projection: Option<PathBuf>,
 }
 
 /// Which points make the crown (docs/METRICS.md).
@@ -274,4 +284,59 @@ pub struct BenchArgs {
     pub backends: Vec<String>,
     #[command(flatten)]
     pub limits: LimitArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ForestArgs {
+    /// Plots with a per-point tree id (LAS/LAZ extra bytes, point_source_id, user_data, or a
+    /// text column), or one file per tree (its id: the file stem).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// The output folder (created): crowns.csv, crowns.json, crowns.geojson, trees/<id>.ply.
+    #[arg(short, long, value_name = "DIR", default_value = "crowns")]
+    pub output: PathBuf,
+    /// The attribute holding the tree id: a LAS extra-bytes name, point_source_id, user_data,
+    /// or a text column's header name or 1-based number. Default: the first of treeID, tree_id,
+    /// TreeID, final_segs, instance, PredInstance the plot has.
+    #[arg(long, value_name = "NAME")]
+    pub tree_id: Option<String>,
+    /// The meshes' format.
+    #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
+    pub format: MeshFormatArg,
+    /// Write into a folder that holds another run's outputs, replacing them.
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
+    /// Continue an interrupted run in the same folder: trees whose mesh and row are complete
+    /// are kept, not recomputed.
+    #[arg(long)]
+    pub resume: bool,
+    /// Triangulation backend for every tree.
+    #[arg(long, value_enum, default_value_t = BackendArg::Cgal)]
+    pub backend: BackendArg,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
+    /// No progress or summary on stderr (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// A line on stderr per tree (for logs; the bar is drawn only on a terminal).
+    #[arg(short, long, conflicts_with = "quiet")]
+    pub verbose: bool,
+    #[command(flatten)]
+    pub method: MethodArgs,
+    #[command(flatten)]
+    pub selection: SelectionArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
+}
+
+/// A mesh format for the forest's trees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MeshFormatArg {
+    /// Binary PLY.
+    Ply,
+    /// Wavefront OBJ.
+    Obj,
+    /// OFF.
+    Off,
 }

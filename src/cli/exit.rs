@@ -11,6 +11,8 @@ pub const BAD_INPUT: u8 = 2;
 /// Internal or resource error: over `--max-points` or `--max-memory`, a backend failure, a bug
 /// (a panic is caught and reported with this code).
 pub const INTERNAL: u8 = 3;
+/// `forest`: some trees failed (each has a row with its reason); the others were written.
+pub const SOME_TREES_FAILED: u8 = 4;
 /// Interrupted by SIGINT (Ctrl-C): 128 + 2, as shells report it. Unfinished outputs are removed.
 pub const INTERRUPTED: u8 = 130;
 /// Terminated by SIGTERM: 128 + 15.
@@ -23,6 +25,8 @@ pub const HELP: &str = "Exit codes:
   2    bad input or usage: unreadable or invalid point cloud (the message names the file and
        the line or point), bad arguments, unwritable output, output would overwrite the input
   3    internal or resource error: over --max-points or --max-memory, a backend failure, a bug
+  4    forest: some trees failed (their rows in crowns.csv say why); every other tree was
+       written
   130  interrupted (Ctrl-C, SIGINT): unfinished outputs are removed, existing files are left
        as they were
   143  terminated (SIGTERM): the same";
@@ -43,6 +47,7 @@ mod tests {
             NO_VALID_ALPHA,
             BAD_INPUT,
             INTERNAL,
+            SOME_TREES_FAILED,
             INTERRUPTED,
             TERMINATED,
         ];

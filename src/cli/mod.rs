@@ -4,6 +4,7 @@
 mod args;
 mod bench;
 pub mod exit;
+mod forest;
 mod progress;
 mod reconstruct;
 mod signals;
@@ -68,6 +69,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Interval(a) => interval(a),
         Command::Triangulate(a) => triangulate(a),
         Command::Spectrum(a) => spectrum(a),
+        Command::Forest(a) => forest::run(*a),
         Command::Bench(a) => {
             bench::run(a)?;
             Ok(exit::code(exit::SUCCESS))
@@ -92,7 +94,11 @@ pub fn exit_code_for(err: &anyhow::Error) -> u8 {
         if cause.is::<ResourceError>() {
             return exit::INTERNAL;
         }
-        if cause.is::<ReadError>() || cause.is::<WriteError>() || cause.is::<UsageError>() {
+        if cause.is::<ReadError>()
+            || cause.is::<WriteError>()
+            || cause.is::<UsageError>()
+            || cause.is::<crownshape::forest::ForestError>()
+        {
             return exit::BAD_INPUT;
         }
         if let Some(t) = cause.downcast_ref::<TriangulationError>() {

@@ -55,6 +55,34 @@ impl Indicator {
         Indicator { bar }
     }
 
+    /// A bar of `total` trees, with the points per second and the time left.
+    pub fn trees(quiet: bool, total: u64) -> Indicator {
+        let bar = ProgressBar::with_draw_target(Some(total), target(quiet));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "trees [{bar:40}] {pos}/{len} {msg} {elapsed}, about {eta} left",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Indicator { bar }
+    }
+
+    /// One more item done; `message` replaces the bar's message.
+    pub fn advance(&self, message: String) {
+        self.bar.inc(1);
+        self.bar.set_message(message);
+    }
+
+    /// Print a line above the bar (or plainly where no bar is drawn).
+    pub fn println(&self, line: &str) {
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
+    }
+
     /// Set the fraction done, in `[0, 1]`.
     pub fn set_fraction(&self, f: f64) {
         self.bar.set_position((f.clamp(0.0, 1.0) * 1000.0) as u64);

@@ -13,7 +13,7 @@ use crownshape::{
     ParamsError, Search, Selection, WriteOptions,
 };
 
-use super::args::{MethodArg, ReconstructArgs, SearchArg, SelectionArgs};
+use super::args::{MethodArg, MethodArgs, ReconstructArgs, SearchArg, SelectionArgs};
 use super::progress::{note, reporter};
 use super::{backend, exit, in_context, limits, read_cloud, refuse_input, UsageError};
 
@@ -110,7 +110,7 @@ fn default_output(input: &Path) -> PathBuf {
 }
 
 /// The method's flags, refused where they belong to the other method.
-fn method(a: &ReconstructArgs) -> Result<Method> {
+pub(super) fn method(a: &MethodArgs) -> Result<Method> {
     let misplaced = |flags: &[(bool, &str)], method: &str| -> Result<()> {
         match flags.iter().find(|(given, _)| *given) {
             Some((_, name)) => bail!(UsageError(format!("{name} applies to --method {method}"))),
@@ -166,13 +166,14 @@ fn method(a: &ReconstructArgs) -> Result<Method> {
 fn params(a: &ReconstructArgs) -> Result<Params> {
     let params = Params {
         backend: backend(a.common.backend),
-        method: method(a)?,
+        method: method(&a.method)?,
         threads: a.common.threads,
         limits: limits(&a.common.limits),
         // Only the report names the interval and alpha_squared.
         report: a.report.is_some(),
         selection: selection(&a.selection),
-        metrics: true,
+        // Only the report and the projection show them.
+        metrics: a.report.is_some() || a.projection.is_some(),
         progress: None,
     }
     .on_progress(reporter(a.common.quiet));
@@ -296,15 +297,39 @@ fn summary(crown: &Crown, total_s: f64, output: &Path) -> String {
         ),
     };
     format!(
-        "{input}: {} points, {method}, {} faces, volume {:.4}{versus}, area {:.4}, genus {genus}, \
+        "{input}: {} points{}, {method}, {} faces, volume {:.4}{versus}, area {:.4}, genus {genus}, \
          {total_s:.2} s -> {}{}",
         crown.points(),
+        left_out(crown),
         crown.mesh().faces.len(),
         crown.volume(),
         crown.area(),
         output.display(),
         set_by_few(crown)
     )
+}
+
+/// What the point selection left out, where it left anything out.
+fn left_out(crown: &Crown) -> String {
+    let s = crown.selection();
+    if s.points_used == s.points_in {
+        return String::new();
+    }
+    let mut parts: Vec<String> = s
+        .dropped_classes
+        .iter()
+        .map(|(class, n)| format!("{n} of class {class}"))
+        .collect();
+    for (n, what) in [
+        (s.outside_z_range, "outside the height range"),
+        (s.outliers, "outliers"),
+        (s.stem_points, "stem, below the crown base"),
+    ] {
+        if n > 0 {
+            parts.push(format!("{n} {what}"));
+        }
+    }
+    format!(" of {} (left out: {})", s.points_in, parts.join(", "))
 }
 
 /// Where fewer than 1% of the points set the global alpha (the last to be covered): which.

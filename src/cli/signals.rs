@@ -14,6 +14,14 @@ use crownshape::output::remove_temp_files_then;
 
 use super::exit;
 
+/// A line the current command adds to the interruption message (what was kept, how to go on).
+static HINT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Set the line the interruption message ends with.
+pub fn set_hint(hint: String) {
+    let _ = HINT.set(hint);
+}
+
 /// Starts the signal thread. Without it (if the handler cannot be installed) the signals keep
 /// their default action: the process ends at once, and temporary files may be left behind, but
 /// never a damaged output.
@@ -35,6 +43,9 @@ pub fn install() {
                         "crownshape: {name}: removed {removed} unfinished output file(s); \
                          existing outputs are untouched"
                     );
+                    if let Some(hint) = HINT.get() {
+                        eprintln!("crownshape: {hint}");
+                    }
                     signal_hook::low_level::exit(i32::from(code))
                 })
             }

@@ -19,6 +19,7 @@
 //! 1-based line or the 0-based point index.
 
 mod error;
+pub mod ids;
 mod las;
 mod ply;
 mod recentre;

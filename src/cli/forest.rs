@@ -1,0 +1,319 @@
+//! `crownshape forest`: a crown for every tree of segmented plots (or of one file per tree),
+//! written tree by tree into a folder, then one table, its JSON and a map layer.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use serde::Serialize;
+
+use crownshape::forest::table::{file_stem, write_csv, write_geojson, write_json, Row};
+use crownshape::forest::{gather, grow, Forest, Grown};
+use crownshape::{Method, Params, WriteOptions};
+
+use super::args::{ForestArgs, MeshFormatArg};
+use super::progress::{note, Indicator};
+use super::reconstruct::{method, selection};
+use super::{backend, exit, limits, UsageError};
+
+/// The files a run writes at the top of its folder.
+const TABLES: [&str; 3] = ["crowns.csv", "crowns.json", "crowns.geojson"];
+
+pub fn run(a: ForestArgs) -> Result<ExitCode> {
+    let total = Instant::now();
+    super::progress::set_verbose(a.verbose);
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build_global();
+    let params = params(&a)?;
+    let trees_dir = prepare_folder(&a)?;
+    super::signals::set_hint(format!(
+        "the trees finished are complete in {}; run again with --resume to do the rest",
+        trees_dir.display()
+    ));
+    let reading = Indicator::spinner(a.quiet, &format!("reading {} input(s)", a.inputs.len()));
+    let forest = gather(&a.inputs, a.tree_id.as_deref());
+    reading.finish();
+    let forest = forest?;
+    if !a.quiet {
+        eprintln!(
+            "crownshape: {} trees (ids from {}), {} of {} points without a tree",
+            forest.trees.len(),
+            forest.attribute,
+            forest.without_tree,
+            forest.points
+        );
+    }
+    let summary = Summary::of(&forest, &a);
+    let (forest, mut rows) = resumed(forest, &trees_dir, &a)?;
+    let extension = extension(a.format);
+    let bar = Indicator::trees(a.quiet, forest.trees.len() as u64);
+    let points_done = AtomicUsize::new(0);
+    let write_failures = Mutex::new(BTreeMap::new());
+    let new_rows = grow(forest, &params, |grown: Grown| {
+        let mut row = Row::of(&grown);
+        if let Err(e) = write_tree(&trees_dir, &grown, &row, extension) {
+            write_failures
+                .lock()
+                .map(|mut f| f.insert(row.tree_id.clone(), format!("{e:#}")))
+                .ok();
+            row.status = "failed".into();
+            row.reason = format!("{e:#}");
+        }
+        let done = points_done.fetch_add(grown.points, Ordering::Relaxed) + grown.points;
+        let rate = done as f64 / total.elapsed().as_secs_f64().max(1e-9);
+        if a.verbose {
+            bar.println(&format!(
+                "crownshape: tree {}: {} points, {}{}, {:.2} s",
+                row.tree_id,
+                row.points,
+                row.status,
+                if row.reason.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({})", row.reason)
+                },
+                row.seconds
+            ));
+        }
+        bar.advance(format!("{rate:.0} points/s"));
+        // The mesh is written; only the row is kept.
+        row
+    });
+    bar.finish();
+    rows.extend(new_rows);
+    rows.sort_by_key(|r| summary.order(&r.tree_id));
+    write_tables(&a.output, &rows, &summary, &params)?;
+    let failed = rows.iter().filter(|r| !r.is_ok()).count();
+    if !a.quiet {
+        eprintln!(
+            "crownshape: {} trees: {} crowns, {} failed; {:.2} s -> {}",
+            rows.len(),
+            rows.len() - failed,
+            failed,
+            total.elapsed().as_secs_f64(),
+            a.output.display()
+        );
+    }
+    Ok(exit::code(if failed == 0 {
+        exit::SUCCESS
+    } else {
+        exit::SOME_TREES_FAILED
+    }))
+}
+
+/// The arguments as checked parameters: the reconstruct command's, for every tree.
+fn params(a: &ForestArgs) -> Result<Params> {
+    let method = match method(&a.method)? {
+        // The global comparison is the report's, which the forest does not write.
+        Method::Local { options, .. } => Method::Local {
+            options,
+            compare_global: false,
+        },
+        m => m,
+    };
+    let params = Params {
+        backend: backend(a.backend),
+        method,
+        threads: a.threads,
+        limits: limits(&a.limits),
+        report: false,
+        selection: selection(&a.selection),
+        metrics: true,
+        progress: None,
+    };
+    params.validate().map_err(|e| UsageError(format!("{e}")))?;
+    if a.selection.outliers_out.is_some() {
+        bail!(UsageError(
+            "--outliers-out applies to reconstruct; forest counts each tree's outliers".into()
+        ));
+    }
+    Ok(params)
+}
+
+fn extension(f: MeshFormatArg) -> &'static str {
+    match f {
+        MeshFormatArg::Ply => "ply",
+        MeshFormatArg::Obj => "obj",
+        MeshFormatArg::Off => "off",
+    }
+}
+
+/// Create the folder; refuse one that holds another run's outputs unless `--overwrite` (which
+/// clears them) or `--resume` (which keeps them). Returns `DIR/trees`.
+fn prepare_folder(a: &ForestArgs) -> Result<PathBuf> {
+    let dir = &a.output;
+    let trees = dir.join("trees");
+    let held: Vec<String> = TABLES
+        .iter()
+        .filter(|t| dir.join(t).exists())
+        .map(|t| t.to_string())
+        .chain(
+            std::fs::read_dir(&trees)
+                .map(|d| d.count())
+                .ok()
+                .filter(|&n| n > 0)
+                .map(|n| format!("trees/ ({n} files)")),
+        )
+        .collect();
+    if !held.is_empty() && !a.overwrite && !a.resume {
+        bail!(UsageError(format!(
+            "{} holds another run's outputs ({}): --overwrite replaces them, --resume continues \
+             that run",
+            dir.display(),
+            held.join(", ")
+        )));
+    }
+    if a.overwrite {
+        for t in TABLES {
+            let _ = std::fs::remove_file(dir.join(t));
+        }
+        if let Ok(entries) = std::fs::read_dir(&trees) {
+            for e in entries.flatten() {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    std::fs::create_dir_all(&trees)
+        .with_context(|| format!("cannot create {}", trees.display()))
+        .map_err(|e| UsageError(format!("{e:#}")))?;
+    Ok(trees)
+}
+
+/// With `--resume`, the trees whose row (written after the mesh) is in the folder: their rows,
+/// and the forest without them.
+fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, Vec<Row>)> {
+    if !a.resume {
+        return Ok((forest, Vec::new()));
+    }
+    let mut rows = Vec::new();
+    forest.trees.retain(|t| {
+        let path = trees.join(format!("{}.json", file_stem(&t.id)));
+        let row = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|text| serde_json::from_str::<Row>(&text).ok())
+            .filter(|r| r.tree_id == t.id.label && r.points == t.points.len());
+        match row {
+            Some(r) => {
+                rows.push(r);
+                false
+            }
+            None => true,
+        }
+    });
+    note(
+        a.quiet,
+        &format!(
+            "resuming: {} trees done, {} to go",
+            rows.len(),
+            forest.trees.len()
+        ),
+    );
+    Ok((forest, rows))
+}
+
+/// A tree's mesh, then its row (whose presence says the tree is complete).
+fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str) -> Result<()> {
+    let stem = file_stem(&grown.id);
+    if let Ok(crown) = &grown.crown {
+        crown.write_with(
+            trees.join(format!("{stem}.{extension}")),
+            &WriteOptions::default(),
+        )?;
+    }
+    write_json(&trees.join(format!("{stem}.json")), row)?;
+    Ok(())
+}
+
+/// What the run was asked and found, for `crowns.json`; the same bytes for any thread count and
+/// any order of the inputs.
+#[derive(Serialize)]
+struct Summary {
+    inputs: Vec<String>,
+    tree_id: String,
+    trees: usize,
+    points: usize,
+    points_without_tree: usize,
+    crs: Option<String>,
+    method: String,
+    backend: String,
+    selection: String,
+    #[serde(skip)]
+    order: BTreeMap<String, usize>,
+}
+
+impl Summary {
+    fn of(forest: &Forest, a: &ForestArgs) -> Summary {
+        let mut inputs: Vec<String> = a.inputs.iter().map(|p| p.display().to_string()).collect();
+        inputs.sort();
+        Summary {
+            inputs,
+            tree_id: forest.attribute.clone(),
+            trees: forest.trees.len(),
+            points: forest.points,
+            points_without_tree: forest.without_tree,
+            crs: forest.crs.clone(),
+            method: format!("{:?}", a.method.method).to_lowercase(),
+            backend: format!("{:?}", a.backend).to_lowercase(),
+            selection: format!("{:?}", selection(&a.selection)),
+            order: forest
+                .trees
+                .iter()
+                .enumerate()
+                .map(|(k, t)| (t.id.label.clone(), k))
+                .collect(),
+        }
+    }
+
+    fn order(&self, id: &str) -> usize {
+        self.order.get(id).copied().unwrap_or(usize::MAX)
+    }
+}
+
+#[derive(Serialize)]
+struct Totals {
+    crowns: usize,
+    failed: usize,
+    crown_volume: f64,
+    projected_area: f64,
+}
+
+fn write_tables(dir: &Path, rows: &[Row], summary: &Summary, params: &Params) -> Result<()> {
+    let alpha = match params.method {
+        Method::Local { .. } => "alpha0",
+        Method::Global { .. } => "alpha",
+    };
+    write_csv(&dir.join("crowns.csv"), rows, alpha)?;
+    let ok: Vec<&Row> = rows.iter().filter(|r| r.is_ok()).collect();
+    let totals = Totals {
+        crowns: ok.len(),
+        failed: rows.len() - ok.len(),
+        crown_volume: ok
+            .iter()
+            .filter_map(|r| r.metrics)
+            .map(|m| m.crown_volume)
+            .sum(),
+        projected_area: ok
+            .iter()
+            .filter_map(|r| r.metrics)
+            .map(|m| m.projected_area)
+            .sum(),
+    };
+    let plain: Vec<Row> = rows
+        .iter()
+        .map(|r| Row {
+            projection: Vec::new(),
+            ..r.clone()
+        })
+        .collect();
+    write_json(
+        &dir.join("crowns.json"),
+        &serde_json::json!({ "run": summary, "totals": totals, "trees": plain }),
+    )?;
+    write_geojson(&dir.join("crowns.geojson"), rows, summary.crs.as_deref())?;
+    Ok(())
+}

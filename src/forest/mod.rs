@@ -1,0 +1,384 @@
+//! Forests: a crown for every tree of a segmented plot. [`gather`] pools the points of one or
+//! more plots by their tree id (or takes one file per tree), [`grow`] reconstructs every tree
+//! through the library's facade ([`crate::reconstruct_cloud`]), in parallel, each tree's
+//! failure its own, and [`table`] writes the rows, the map layer and the meshes.
+#![warn(missing_docs)]
+
+pub mod table;
+
+use std::cmp::Ordering;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::crown::{reconstruct_cloud, Crown};
+use crate::error::Error;
+use crate::params::Params;
+use crate::points::ids::{read_tree_ids, IdError, TreeIds};
+use crate::points::{read_points, Cloud, Format, ReadError};
+
+/// A tree's id: a number from a plot's id attribute, or a per-tree file's stem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeId {
+    /// The id as written in the outputs (`12`, `3.5`, `oak_07`).
+    pub label: String,
+    /// The numeric id, for ids from an attribute.
+    pub number: Option<f64>,
+}
+
+impl TreeId {
+    fn number(v: f64) -> TreeId {
+        TreeId {
+            label: format!("{v}"),
+            number: Some(v),
+        }
+    }
+}
+
+impl Eq for TreeId {}
+
+impl Ord for TreeId {
+    /// Numeric ids in numeric order, before named ones in byte order.
+    fn cmp(&self, other: &Self) -> Ordering {
+        match (self.number, other.number) {
+            (Some(a), Some(b)) => a.total_cmp(&b),
+            (Some(_), None) => Ordering::Less,
+            (None, Some(_)) => Ordering::Greater,
+            (None, None) => self.label.cmp(&other.label),
+        }
+    }
+}
+
+impl PartialOrd for TreeId {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// One tree's points (with their LAS classes where the files have them), in a canonical order:
+/// sorted by coordinates, so the crown does not depend on the input's point or file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tree {
+    /// The tree's id.
+    pub id: TreeId,
+    /// Its points.
+    pub points: Vec<DVec3>,
+    /// Their classes, where every file the tree came from has them.
+    pub classes: Option<Vec<u8>>,
+}
+
+/// The trees of a run's inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forest {
+    /// The trees, sorted by id.
+    pub trees: Vec<Tree>,
+    /// Where the ids came from: the attribute's name, or `file` for one file per tree.
+    pub attribute: String,
+    /// Points with no tree (no id, NaN, infinite, the attribute's no-data value, or 0 for
+    /// `point_source_id` and `user_data`): counted, never meshed.
+    pub without_tree: usize,
+    /// Points read in all.
+    pub points: usize,
+    /// The coordinate reference system of the first LAS input that names one (`EPSG:32611`).
+    pub crs: Option<String>,
+}
+
+/// Why the inputs give no forest.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ForestError {
+    /// An input could not be read.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// An input's tree ids could not be read.
+    #[error(transparent)]
+    Ids(#[from] IdError),
+    /// Some inputs have tree ids and others not.
+    #[error("{}: no tree id attribute, while {} has '{attribute}': give every plot its ids, or name the attribute with --tree-id", .path.display(), .other.display())]
+    Mixed {
+        /// The input without ids.
+        path: PathBuf,
+        /// An input with them.
+        other: PathBuf,
+        /// Its attribute.
+        attribute: String,
+    },
+    /// Two per-tree files have the same stem.
+    #[error("{} and {}: two per-tree files with the same name give the tree id '{id}' twice", .first.display(), .second.display())]
+    DuplicateStem {
+        /// The first file.
+        first: PathBuf,
+        /// The second.
+        second: PathBuf,
+        /// The stem.
+        id: String,
+    },
+}
+
+/// Read the inputs and pool their points by tree id.
+///
+/// - With `tree_id`, every input is a plot and that attribute holds the ids.
+/// - Without it, a plot's ids come from the first of the usual names
+///   ([`crate::points::ids::USUAL_NAMES`]) it has. If no input has one and there are several
+///   inputs, each input is one tree, its id the file stem; a single input with none is an error
+///   that lists its attributes.
+///
+/// # Errors
+/// [`ForestError`], naming the file.
+pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, ForestError> {
+    let mut clouds = Vec::with_capacity(inputs.len());
+    for path in inputs {
+        clouds.push(read_points(path)?);
+    }
+    let mut ids: Vec<Option<TreeIds>> = Vec::with_capacity(inputs.len());
+    for (path, cloud) in inputs.iter().zip(&clouds) {
+        match read_tree_ids(path, tree_id) {
+            Ok(t) if t.values.len() == cloud.points.len() => ids.push(Some(t)),
+            Ok(t) => {
+                return Err(ReadError::LasCountMismatch {
+                    path: path.clone(),
+                    declared: cloud.points.len() as u64,
+                    found: t.values.len() as u64,
+                }
+                .into())
+            }
+            Err(IdError::NoAttribute { .. }) if tree_id.is_none() && inputs.len() > 1 => {
+                ids.push(None)
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let crs = clouds.iter().find_map(|c| crs_of(&c.source, c.format));
+    let points = clouds.iter().map(|c| c.points.len()).sum();
+    let with_ids = ids.iter().position(Option::is_some);
+    let without = ids.iter().position(Option::is_none);
+    let mut forest = match (with_ids, without) {
+        (Some(w), Some(n)) => {
+            return Err(ForestError::Mixed {
+                path: inputs[n].clone(),
+                other: inputs[w].clone(),
+                attribute: ids[w]
+                    .as_ref()
+                    .map(|t| t.attribute.clone())
+                    .unwrap_or_default(),
+            })
+        }
+        (None, _) => per_file(inputs, clouds)?,
+        (Some(w), None) => {
+            let attribute = ids[w]
+                .as_ref()
+                .map(|t| t.attribute.clone())
+                .unwrap_or_default();
+            pooled(clouds, ids.into_iter().flatten().collect(), attribute)
+        }
+    };
+    forest.crs = crs;
+    forest.points = points;
+    for tree in &mut forest.trees {
+        canonical_order(tree);
+    }
+    Ok(forest)
+}
+
+fn per_file(inputs: &[PathBuf], clouds: Vec<Cloud>) -> Result<Forest, ForestError> {
+    let mut by_id: BTreeMap<String, (PathBuf, Cloud)> = BTreeMap::new();
+    for (path, cloud) in inputs.iter().zip(clouds) {
+        let id = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some((first, _)) = by_id.get(&id) {
+            return Err(ForestError::DuplicateStem {
+                first: first.clone(),
+                second: path.clone(),
+                id,
+            });
+        }
+        by_id.insert(id, (path.clone(), cloud));
+    }
+    let mut trees: Vec<Tree> = by_id
+        .into_iter()
+        .map(|(label, (_, cloud))| Tree {
+            id: TreeId {
+                number: None,
+                label,
+            },
+            points: cloud.points,
+            classes: cloud.classes,
+        })
+        .collect();
+    trees.sort_by(|a, b| a.id.cmp(&b.id));
+    Ok(Forest {
+        trees,
+        attribute: "file".to_string(),
+        without_tree: 0,
+        points: 0,
+        crs: None,
+    })
+}
+
+fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
+    let all_classified = clouds.iter().all(|c| c.classes.is_some());
+    let mut by_id: BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)> = BTreeMap::new();
+    let mut without_tree = 0;
+    for (cloud, ids) in clouds.into_iter().zip(ids) {
+        for (i, (p, id)) in cloud.points.iter().zip(&ids.values).enumerate() {
+            if id.is_nan() {
+                without_tree += 1;
+                continue;
+            }
+            // -0.0 and 0.0 are one tree.
+            let key = (id + 0.0).to_bits();
+            let entry = by_id
+                .entry(key)
+                .or_insert_with(|| (*id + 0.0, Vec::new(), Vec::new()));
+            entry.1.push(*p);
+            if all_classified {
+                entry.2.push(cloud.classes.as_ref().map_or(0, |c| c[i]));
+            }
+        }
+    }
+    let mut trees: Vec<Tree> = by_id
+        .into_values()
+        .map(|(id, points, classes)| Tree {
+            id: TreeId::number(id),
+            points,
+            classes: all_classified.then_some(classes),
+        })
+        .collect();
+    trees.sort_by(|a, b| a.id.cmp(&b.id));
+    Forest {
+        trees,
+        attribute,
+        without_tree,
+        points: 0,
+        crs: None,
+    }
+}
+
+/// Sort a tree's points (and classes) by x, then y, then z, then class.
+fn canonical_order(tree: &mut Tree) {
+    let mut order: Vec<usize> = (0..tree.points.len()).collect();
+    let class = |i: usize| tree.classes.as_ref().map_or(0, |c| c[i]);
+    order.sort_by(|&a, &b| {
+        let (p, q) = (tree.points[a], tree.points[b]);
+        p.x.total_cmp(&q.x)
+            .then(p.y.total_cmp(&q.y))
+            .then(p.z.total_cmp(&q.z))
+            .then(class(a).cmp(&class(b)))
+    });
+    tree.points = order.iter().map(|&i| tree.points[i]).collect();
+    if let Some(c) = &tree.classes {
+        tree.classes = Some(order.iter().map(|&i| c[i]).collect());
+    }
+}
+
+/// The EPSG code a LAS file's GeoTIFF keys or WKT name, as `EPSG:N`.
+fn crs_of(path: &Path, format: Format) -> Option<String> {
+    if !matches!(format, Format::Las | Format::Laz) {
+        return None;
+    }
+    let reader = las::Reader::from_path(path).ok()?;
+    let header = reader.header();
+    for vlr in header.all_vlrs() {
+        let user = vlr.user_id.trim_end_matches('\0');
+        if user != "LASF_Projection" {
+            continue;
+        }
+        if vlr.record_id == 34735 {
+            // GeoKeyDirectory: a header of 4 u16, then entries of 4 u16 (key, location, count,
+            // value); 3072 is ProjectedCSTypeGeoKey, 2048 GeographicTypeGeoKey.
+            let words: Vec<u16> = vlr
+                .data
+                .chunks_exact(2)
+                .map(|b| u16::from_le_bytes([b[0], b[1]]))
+                .collect();
+            for key in [3072, 2048] {
+                let found = words
+                    .get(4..)
+                    .unwrap_or(&[])
+                    .chunks_exact(4)
+                    .find(|e| e[0] == key && e[1] == 0 && e[3] != 0 && e[3] != 32767);
+                if let Some(e) = found {
+                    return Some(format!("EPSG:{}", e[3]));
+                }
+            }
+        }
+        if vlr.record_id == 2112 {
+            let wkt = String::from_utf8_lossy(&vlr.data);
+            // The last AUTHORITY["EPSG","N"] is the whole system's.
+            let at = wkt.rfind("AUTHORITY[\"EPSG\",\"")?;
+            let rest = &wkt[at + 18..];
+            let code: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            if !code.is_empty() {
+                return Some(format!("EPSG:{code}"));
+            }
+        }
+    }
+    None
+}
+
+/// One tree's outcome.
+#[derive(Debug)]
+pub struct Grown {
+    /// The tree's id.
+    pub id: TreeId,
+    /// The tree's points.
+    pub points: usize,
+    /// The crown, or why there is none.
+    pub crown: Result<Crown, Error>,
+    /// Seconds for this tree.
+    pub seconds: f64,
+}
+
+/// Trees of at least this many points are reconstructed one after another on every thread,
+/// after the smaller ones, which run side by side on one thread each.
+pub const BIG_TREE: usize = 200_000;
+
+/// Reconstruct every tree with `params` (its backend, method, selection), smaller trees side by
+/// side on one thread each, the big ones after them on all threads. `done` turns each tree's
+/// outcome into what the caller keeps (it runs on any thread, as each tree ends, so a caller can
+/// write the tree's outputs and drop its mesh). The results come back in the forest's order
+/// (by id) and do not depend on the thread count.
+pub fn grow<R, F>(forest: Forest, params: &Params, done: F) -> Vec<R>
+where
+    R: Send,
+    F: Fn(Grown) -> R + Sync,
+{
+    let one = |(k, tree): (usize, Tree), threads: usize| {
+        let start = Instant::now();
+        let cloud = Cloud {
+            source: PathBuf::from(format!("tree {}", tree.id.label)),
+            points: tree.points,
+            classes: tree.classes,
+            format: Format::Text,
+            held_bytes: 0,
+        };
+        let n = cloud.points.len();
+        let p = Params {
+            threads,
+            progress: None,
+            ..params.clone()
+        };
+        let crown = reconstruct_cloud(cloud, &p);
+        let grown = Grown {
+            id: tree.id,
+            points: n,
+            crown,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        (k, done(grown))
+    };
+    let (big, small): (Vec<_>, Vec<_>) = forest
+        .trees
+        .into_iter()
+        .enumerate()
+        .partition(|(_, t)| t.points.len() >= BIG_TREE);
+    let mut out: Vec<(usize, R)> = small.into_par_iter().map(|t| one(t, 1)).collect();
+    out.extend(big.into_iter().map(|t| one(t, params.threads)));
+    out.sort_by_key(|(k, _)| *k);
+    out.into_iter().map(|(_, r)| r).collect()
+}
