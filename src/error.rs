@@ -63,28 +63,11 @@ pub struct SelectionError {
 }
 
 fn describe(r: &SelectionReport) -> String {
-    let classes: Vec<String> = r
-        .dropped_classes
-        .iter()
-        .map(|(c, n)| format!("{n} of class {c}"))
-        .collect();
-    let mut parts = Vec::new();
-    if !classes.is_empty() {
-        parts.push(format!("dropped {}", classes.join(", ")));
-    }
-    for (n, what) in [
-        (r.outside_z_range, "outside the height range"),
-        (r.outliers, "outliers"),
-        (r.stem_points, "below the crown base"),
-    ] {
-        if n > 0 {
-            parts.push(format!("{n} {what}"));
-        }
-    }
+    let parts = r.left_out();
     if parts.is_empty() {
         "the input has too few".to_string()
     } else {
-        parts.join("; ")
+        format!("left out: {}", parts.join(", "))
     }
 }
 

@@ -1,6 +1,8 @@
 //! Analytic cases with known answers: a sphere, two far clusters, lattices.
 #![cfg(feature = "cgal")]
 
+mod common;
+
 use std::f64::consts::PI;
 
 use glam::DVec3;
@@ -9,18 +11,7 @@ use crownshape::alpha_search::Criterion;
 use crownshape::pipeline::{prepare, Search};
 use crownshape::triangulation::Backend;
 
-/// `n` points evenly spread on a sphere (a Fibonacci spiral).
-fn sphere(n: usize, centre: DVec3, radius: f64) -> Vec<DVec3> {
-    let golden = PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let phi = golden * i as f64;
-            centre + radius * DVec3::new(r * phi.cos(), r * phi.sin(), z)
-        })
-        .collect()
-}
+use common::clouds::sphere;
 
 #[test]
 fn points_on_a_sphere_give_one_genus_zero_ball() {

@@ -328,17 +328,8 @@ fn small_plot(dir: &Path) -> PathBuf {
     for i in 0..10 {
         text.push_str(&format!("{},{},5,2\n", 10 + i % 4, i / 4));
     }
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    for i in 0..300 {
-        let z = 1.0 - 2.0 * (i as f64 + 0.5) / 300.0;
-        let r = (1.0 - z * z).sqrt();
-        let t = golden * i as f64;
-        text.push_str(&format!(
-            "{},{},{},3\n",
-            20.0 + r * t.cos(),
-            r * t.sin(),
-            3.0 + z
-        ));
+    for p in common::clouds::sphere(300, DVec3::new(20.0, 0.0, 3.0), 1.0) {
+        text.push_str(&format!("{},{},{},3\n", p.x, p.y, p.z));
     }
     for i in 0..7 {
         text.push_str(&format!("{i},9,9,NaN\n"));

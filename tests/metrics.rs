@@ -23,17 +23,8 @@ fn metrics(crown: &Crown) -> Metrics {
     *crown.metrics().expect("metrics are on by default")
 }
 
-/// `n` points spread evenly over a sphere of radius `r` (a Fibonacci spiral).
 fn sphere(n: usize, r: f64) -> Vec<DVec3> {
-    let golden = PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let s = (1.0 - z * z).sqrt();
-            let t = golden * i as f64;
-            r * DVec3::new(s * t.cos(), s * t.sin(), z)
-        })
-        .collect()
+    common::clouds::sphere(n, DVec3::ZERO, r)
 }
 
 #[test]
@@ -196,13 +187,58 @@ fn raster_area(crown: &Crown, n: usize) -> f64 {
 }
 
 /// The convex hull volume of `points` by quickhull (`chull`), relative to the first point.
+/// The points strictly inside the hull of the 26 extreme points in the directions of
+/// {-1, 0, 1}^3 cannot be hull vertices (Akl and Toussaint's filter): they are left out first,
+/// which leaves the hull as it is.
 fn quickhull_volume(points: &[DVec3]) -> f64 {
     let o = points[0];
-    let local: Vec<Vec<f64>> = points
+    let local: Vec<DVec3> = points.iter().map(|p| *p - o).collect();
+    let mut extremes: Vec<DVec3> = Vec::new();
+    for d in (0..27).filter(|&k| k != 13) {
+        let dir = DVec3::new(
+            (d % 3) as f64 - 1.0,
+            (d / 3 % 3) as f64 - 1.0,
+            (d / 9) as f64 - 1.0,
+        );
+        let best = local
+            .iter()
+            .max_by(|a, b| a.dot(dir).total_cmp(&b.dot(dir)))
+            .unwrap();
+        if !extremes.contains(best) {
+            extremes.push(*best);
+        }
+    }
+    let as_vecs =
+        |ps: &[DVec3]| -> Vec<Vec<f64>> { ps.iter().map(|p| p.to_array().to_vec()).collect() };
+    let inner = chull::ConvexHullWrapper::try_new(&as_vecs(&extremes), None).expect("a 3D hull");
+    let (vertices, indices) = inner.vertices_indices();
+    let v: Vec<DVec3> = vertices
         .iter()
-        .map(|p| (*p - o).to_array().to_vec())
+        .map(|p| DVec3::new(p[0], p[1], p[2]))
         .collect();
-    chull::ConvexHullWrapper::try_new(&local, None)
+    let centre = v.iter().copied().sum::<DVec3>() / v.len() as f64;
+    let planes: Vec<(DVec3, f64)> = indices
+        .chunks_exact(3)
+        .map(|t| {
+            let (a, b, c) = (v[t[0]], v[t[1]], v[t[2]]);
+            let mut n = (b - a).cross(c - a).normalize();
+            if n.dot(centre - a) > 0.0 {
+                n = -n;
+            }
+            (n, n.dot(a))
+        })
+        .collect();
+    let scale = local
+        .iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max);
+    let kept: Vec<DVec3> = local
+        .iter()
+        .copied()
+        .filter(|p| planes.iter().any(|(n, d)| n.dot(*p) >= d - 1e-9 * scale))
+        .chain(extremes.iter().copied())
+        .collect();
+    chull::ConvexHullWrapper::try_new(&as_vecs(&kept), None)
         .expect("a 3D hull")
         .volume()
 }

@@ -315,20 +315,7 @@ fn left_out(crown: &Crown) -> String {
     if s.points_used == s.points_in {
         return String::new();
     }
-    let mut parts: Vec<String> = s
-        .dropped_classes
-        .iter()
-        .map(|(class, n)| format!("{n} of class {class}"))
-        .collect();
-    for (n, what) in [
-        (s.outside_z_range, "outside the height range"),
-        (s.outliers, "outliers"),
-        (s.stem_points, "stem, below the crown base"),
-    ] {
-        if n > 0 {
-            parts.push(format!("{n} {what}"));
-        }
-    }
+    let parts = s.left_out();
     format!(" of {} (left out: {})", s.points_in, parts.join(", "))
 }
 

@@ -25,7 +25,7 @@ pub struct Row {
     /// The points its crown was made of.
     pub points_used: usize,
     /// The metrics (`None` for a failed tree).
-    pub metrics: Option<MetricValues>,
+    pub metrics: Option<Metrics>,
     /// The global alpha, or the local method's alpha0.
     pub alpha: Option<f64>,
     /// The mesh's faces.
@@ -39,54 +39,6 @@ pub struct Row {
     /// The crown projection's polygons, in the input's coordinates (for the map layer).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub projection: Vec<Vec<Vec<[f64; 2]>>>,
-}
-
-/// The report's `metrics`, by value (for (de)serialising rows).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MetricValues {
-    /// See [`Metrics::tree_height`].
-    pub tree_height: f64,
-    /// See [`Metrics::crown_base_height`].
-    pub crown_base_height: f64,
-    /// See [`Metrics::crown_length`].
-    pub crown_length: f64,
-    /// See [`Metrics::crown_ratio`].
-    pub crown_ratio: f64,
-    /// See [`Metrics::crown_volume`].
-    pub crown_volume: f64,
-    /// See [`Metrics::crown_area`].
-    pub crown_area: f64,
-    /// See [`Metrics::projected_area`].
-    pub projected_area: f64,
-    /// See [`Metrics::diameter_max`].
-    pub diameter_max: f64,
-    /// See [`Metrics::diameter_mean`].
-    pub diameter_mean: f64,
-    /// See [`Metrics::hull_volume`].
-    pub hull_volume: f64,
-    /// See [`Metrics::hull_projected_area`].
-    pub hull_projected_area: f64,
-    /// See [`Metrics::centroid`].
-    pub centroid: [f64; 3],
-}
-
-impl From<&Metrics> for MetricValues {
-    fn from(m: &Metrics) -> Self {
-        MetricValues {
-            tree_height: m.tree_height,
-            crown_base_height: m.crown_base_height,
-            crown_length: m.crown_length,
-            crown_ratio: m.crown_ratio,
-            crown_volume: m.crown_volume,
-            crown_area: m.crown_area,
-            projected_area: m.projected_area,
-            diameter_max: m.diameter_max,
-            diameter_mean: m.diameter_mean,
-            hull_volume: m.hull_volume,
-            hull_projected_area: m.hull_projected_area,
-            centroid: m.centroid,
-        }
-    }
 }
 
 /// The CSV's metric columns, in order (the report's `metrics` names; the centroid as three).
@@ -118,7 +70,7 @@ impl Row {
                 reason: String::new(),
                 points: grown.points,
                 points_used: c.selection().points_used,
-                metrics: c.metrics().map(MetricValues::from),
+                metrics: c.metrics().copied(),
                 alpha: Some(c.alpha()),
                 faces: Some(c.mesh().faces.len()),
                 genus: c.genus(),
@@ -159,25 +111,7 @@ impl Row {
             self.points_used.into(),
         ];
         match &self.metrics {
-            Some(m) => values.extend(
-                [
-                    m.tree_height,
-                    m.crown_base_height,
-                    m.crown_length,
-                    m.crown_ratio,
-                    m.crown_volume,
-                    m.crown_area,
-                    m.projected_area,
-                    m.diameter_max,
-                    m.diameter_mean,
-                    m.hull_volume,
-                    m.hull_projected_area,
-                    m.centroid[0],
-                    m.centroid[1],
-                    m.centroid[2],
-                ]
-                .map(num),
-            ),
+            Some(m) => values.extend(m.columns().map(num)),
             None => values.extend(METRIC_COLUMNS.map(|_| serde_json::Value::Null)),
         }
         values.extend([
@@ -208,25 +142,7 @@ impl Row {
             self.points_used.to_string(),
         ];
         match &self.metrics {
-            Some(m) => f.extend(
-                [
-                    m.tree_height,
-                    m.crown_base_height,
-                    m.crown_length,
-                    m.crown_ratio,
-                    m.crown_volume,
-                    m.crown_area,
-                    m.projected_area,
-                    m.diameter_max,
-                    m.diameter_mean,
-                    m.hull_volume,
-                    m.hull_projected_area,
-                    m.centroid[0],
-                    m.centroid[1],
-                    m.centroid[2],
-                ]
-                .map(|v| format!("{v}")),
-            ),
+            Some(m) => f.extend(m.columns().map(|v| format!("{v}"))),
             None => f.extend(METRIC_COLUMNS.map(|_| String::new())),
         }
         f.extend([

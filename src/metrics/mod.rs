@@ -7,13 +7,13 @@
 pub mod projection;
 
 use glam::DVec3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::boundary::Mesh;
 pub use projection::{Diameters, Projection, DIRECTIONS};
 
 /// A crown's metrics (metres, square and cubic metres), as the report's `metrics` gives them.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// The highest point of the tree above the ground.
     pub tree_height: f64,
@@ -39,6 +39,28 @@ pub struct Metrics {
     pub hull_projected_area: f64,
     /// The centroid of the solid the mesh encloses (the input's coordinates).
     pub centroid: [f64; 3],
+}
+
+impl Metrics {
+    /// The values in the order of a table's columns: the fields above, the centroid as three.
+    pub fn columns(&self) -> [f64; 14] {
+        [
+            self.tree_height,
+            self.crown_base_height,
+            self.crown_length,
+            self.crown_ratio,
+            self.crown_volume,
+            self.crown_area,
+            self.projected_area,
+            self.diameter_max,
+            self.diameter_mean,
+            self.hull_volume,
+            self.hull_projected_area,
+            self.centroid[0],
+            self.centroid[1],
+            self.centroid[2],
+        ]
+    }
 }
 
 /// The heights the metrics are measured between (the input's z).

@@ -118,20 +118,7 @@ fn ply_ids(path: &Path, bytes: &[u8], name: Option<&str>) -> Result<TreeIds, IdE
                 .collect()
         })
         .unwrap_or_default();
-    let chosen = match name {
-        Some(n) => available.iter().find(|a| a.as_str() == n).cloned(),
-        None => USUAL_NAMES
-            .iter()
-            .find(|u| available.iter().any(|a| a == *u))
-            .map(|u| u.to_string()),
-    };
-    let Some(chosen) = chosen else {
-        return Err(IdError::NoAttribute {
-            path: path.to_path_buf(),
-            name: name.map(str::to_string),
-            available,
-        });
-    };
+    let chosen = choose(path, name, &available)?;
     let values = ply
         .payload
         .get("vertex")
@@ -162,6 +149,21 @@ fn ply_ids(path: &Path, bytes: &[u8], name: Option<&str>) -> Result<TreeIds, IdE
     Ok(TreeIds {
         attribute: chosen,
         values,
+    })
+}
+
+/// The attribute `name` among `available`, or the first of [`USUAL_NAMES`] there.
+fn choose(path: &Path, name: Option<&str>, available: &[String]) -> Result<String, IdError> {
+    let found = match name {
+        Some(n) => available.iter().find(|a| a.as_str() == n),
+        None => USUAL_NAMES
+            .iter()
+            .find_map(|u| available.iter().find(|a| a.as_str() == *u)),
+    };
+    found.cloned().ok_or_else(|| IdError::NoAttribute {
+        path: path.to_path_buf(),
+        name: name.map(str::to_string),
+        available: available.to_vec(),
     })
 }
 
@@ -265,20 +267,7 @@ fn las_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError> {
     let standard = usize::from(header.point_format().len() - header.point_format().extra_bytes);
     let mut available: Vec<String> = dims.iter().map(|d| d.name.clone()).collect();
     available.extend(["point_source_id".to_string(), "user_data".to_string()]);
-    let chosen = match name {
-        Some(n) => available.iter().find(|a| a.as_str() == n).cloned(),
-        None => USUAL_NAMES
-            .iter()
-            .find(|u| dims.iter().any(|d| d.name == **u))
-            .map(|u| u.to_string()),
-    };
-    let Some(chosen) = chosen else {
-        return Err(IdError::NoAttribute {
-            path: path.to_path_buf(),
-            name: name.map(str::to_string),
-            available,
-        });
-    };
+    let chosen = choose(path, name, &available)?;
     let dim = dims.iter().find(|d| d.name == chosen);
     let mut values = Vec::with_capacity(usize::try_from(header.number_of_points()).unwrap_or(0));
     let mut batch = las::PointDataBuilder::new().for_header(&header).build();
@@ -351,31 +340,15 @@ fn text_ids(path: &Path, bytes: &[u8], name: Option<&str>) -> Result<TreeIds, Id
         _ => None,
     };
     let available = header.clone().unwrap_or_default();
-    let index = match name {
-        Some(n) => {
-            let number = n
-                .trim_start_matches('#')
-                .parse::<usize>()
-                .ok()
-                .filter(|&k| k >= 1);
-            match (number, &header) {
-                (Some(k), _) => Some(k - 1),
-                (None, Some(h)) => h.iter().position(|f| f == n),
-                (None, None) => None,
-            }
+    let number = name
+        .and_then(|n| n.trim_start_matches('#').parse::<usize>().ok())
+        .filter(|&k| k >= 1);
+    let index = match number {
+        Some(k) => k - 1,
+        None => {
+            let chosen = choose(path, name, &available)?;
+            available.iter().position(|f| *f == chosen).unwrap_or(0)
         }
-        None => header.as_ref().and_then(|h| {
-            USUAL_NAMES
-                .iter()
-                .find_map(|u| h.iter().position(|f| f == u))
-        }),
-    };
-    let Some(index) = index else {
-        return Err(IdError::NoAttribute {
-            path: path.to_path_buf(),
-            name: name.map(str::to_string),
-            available,
-        });
     };
     let attribute = header
         .as_ref()

@@ -143,6 +143,28 @@ pub struct SelectionReport {
     pub crown_base: CrownBaseRule,
 }
 
+impl SelectionReport {
+    /// What was left out, in words (`5820 of class 2`, `126 outliers`, ...); empty when nothing
+    /// was.
+    pub fn left_out(&self) -> Vec<String> {
+        let mut parts: Vec<String> = self
+            .dropped_classes
+            .iter()
+            .map(|(class, n)| format!("{n} of class {class}"))
+            .collect();
+        for (n, what) in [
+            (self.outside_z_range, "outside the height range"),
+            (self.outliers, "outliers"),
+            (self.stem_points, "stem, below the crown base"),
+        ] {
+            if n > 0 {
+                parts.push(format!("{n} {what}"));
+            }
+        }
+        parts
+    }
+}
+
 /// The points a selection kept, with what it found on the way.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Selected {

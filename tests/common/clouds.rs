@@ -62,3 +62,16 @@ pub fn cloud_of(kind: usize, seed: u64, min: usize, max: usize) -> Vec<DVec3> {
         })
         .collect()
 }
+
+/// `n` points evenly spread on a sphere (a Fibonacci spiral).
+pub fn sphere(n: usize, centre: DVec3, radius: f64) -> Vec<DVec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            centre + radius * DVec3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
+}
