@@ -39,6 +39,10 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let forest = gather(&a.inputs, a.tree_id.as_deref());
     reading.finish();
     let forest = forest?;
+    note(
+        a.quiet,
+        &format!("read and pooled in {:.2} s", total.elapsed().as_secs_f64()),
+    );
     if !a.quiet {
         eprintln!(
             "crownshape: {} trees (ids from {}), {} of {} points without a tree",
@@ -85,6 +89,10 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
         row
     });
     bar.finish();
+    note(
+        a.quiet,
+        &format!("every tree done at {:.2} s", total.elapsed().as_secs_f64()),
+    );
     rows.extend(new_rows);
     rows.sort_by_key(|r| summary.order(&r.tree_id));
     write_tables(&a.output, &rows, &summary, &params)?;
@@ -220,12 +228,15 @@ fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, 
 fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str) -> Result<()> {
     let stem = file_stem(&grown.id);
     if let Ok(crown) = &grown.crown {
-        crown.write_with(
-            trees.join(format!("{stem}.{extension}")),
-            &WriteOptions::default(),
-        )?;
+        // Renamed into place whole, but not flushed one by one: a crash of the machine (not of
+        // the program) may cost the last trees, which --resume then redoes.
+        let options = WriteOptions {
+            no_sync: true,
+            ..WriteOptions::default()
+        };
+        crown.write_with(trees.join(format!("{stem}.{extension}")), &options)?;
     }
-    write_json(&trees.join(format!("{stem}.json")), row)?;
+    write_json(&trees.join(format!("{stem}.json")), row, false)?;
     Ok(())
 }
 
@@ -313,6 +324,7 @@ fn write_tables(dir: &Path, rows: &[Row], summary: &Summary, params: &Params) ->
     write_json(
         &dir.join("crowns.json"),
         &serde_json::json!({ "run": summary, "totals": totals, "trees": plain }),
+        true,
     )?;
     write_geojson(&dir.join("crowns.geojson"), rows, summary.crs.as_deref())?;
     Ok(())

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Grown, TreeId};
 use crate::metrics::Metrics;
-use crate::output::{write_atomically, WriteError};
+use crate::output::{write_atomically, write_atomically_with, WriteError};
 
 /// One tree's row: its id, status, point counts, metrics and crown.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -228,14 +228,14 @@ pub fn write_geojson(path: &Path, rows: &[Row], crs: Option<&str>) -> Result<(),
     })
 }
 
-/// Write a serialisable value as pretty JSON to `path`, atomically.
+/// Write a serialisable value as pretty JSON to `path`, atomically; flushed to disk when `sync`.
 ///
 /// # Errors
 /// Those of [`write_atomically`].
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), WriteError> {
+pub fn write_json<T: Serialize>(path: &Path, value: &T, sync: bool) -> Result<(), WriteError> {
     let mut text = serde_json::to_string_pretty(value).unwrap_or_default();
     let _ = writeln!(text);
-    write_atomically(path, |w| w.write_all(text.as_bytes()))
+    write_atomically_with(path, sync, |w| w.write_all(text.as_bytes()))
 }
 
 /// A file name for a tree's outputs: its id with path separators and other awkward characters

@@ -121,6 +121,19 @@ pub fn write_atomically(
     path: &Path,
     f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), WriteError> {
+    write_atomically_with(path, true, f)
+}
+
+/// [`write_atomically`], flushing the file and its folder to disk only when `sync` is set (see
+/// [`super::WriteOptions::no_sync`]).
+///
+/// # Errors
+/// As [`write_atomically`].
+pub fn write_atomically_with(
+    path: &Path,
+    sync: bool,
+    f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> Result<(), WriteError> {
     let dir = check_target_parent(path)?;
     let old_permissions = fs::symlink_metadata(path)
         .ok()
@@ -149,11 +162,13 @@ pub fn write_atomically(
     let file = writer
         .into_inner()
         .map_err(|e| fail(e.into_error(), &guard))?;
-    file.sync_all().map_err(|source| WriteError::Sync {
-        path: path.to_path_buf(),
-        temp: guard.path.clone(),
-        source,
-    })?;
+    if sync {
+        file.sync_all().map_err(|source| WriteError::Sync {
+            path: path.to_path_buf(),
+            temp: guard.path.clone(),
+            source,
+        })?;
+    }
     drop(file);
 
     if let Some(permissions) = old_permissions {
@@ -179,7 +194,9 @@ pub fn write_atomically(
         list.retain(|p| p != &guard.path);
         guard.armed = false;
     }
-    sync_dir(dir);
+    if sync {
+        sync_dir(dir);
+    }
     Ok(())
 }
 

@@ -83,6 +83,10 @@ impl PointFormat {
 pub struct WriteOptions {
     /// Write PLY as ASCII instead of binary little-endian. Ignored by the text-only formats.
     pub ascii: bool,
+    /// Rename the finished file into place without first flushing it to disk: still never
+    /// half-written for any reader, nor after the program is killed, but not guaranteed to
+    /// survive a crash of the machine. For runs that write many small files (the forest's trees).
+    pub no_sync: bool,
 }
 
 fn extension_of(path: &Path) -> Option<&str> {

@@ -20,7 +20,9 @@ mod points;
 mod read;
 
 pub use crate::boundary::Mesh;
-pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically};
+pub use atomic::{
+    check_target, remove_temp_files_then, same_file, write_atomically, write_atomically_with,
+};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
 pub use mesh::{encode_mesh, write_mesh};

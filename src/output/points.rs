@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::atomic::{check_target, write_atomically};
+use super::atomic::{check_target, write_atomically_with};
 use super::encode::{
     first_non_finite, push_ply_header, push_xyz_line, write_ply_vertices, Chunked,
 };
@@ -33,7 +33,7 @@ pub fn write_points(path: &Path, points: &[DVec3], opts: &WriteOptions) -> Resul
         });
     }
     let ascii = opts.ascii;
-    write_atomically(path, |w| match format {
+    write_atomically_with(path, !opts.no_sync, |w| match format {
         PointFormat::Xyz => encode_text(w, points, b' ', None),
         PointFormat::Csv => encode_text(w, points, b',', Some(b"x,y,z\n")),
         PointFormat::Ply => encode_ply(w, points, ascii),
@@ -118,7 +118,15 @@ mod tests {
             (true, Encoding::Ascii),
         ] {
             let path = dir.path().join(format!("p-{ascii}.ply"));
-            write_points(&path, &points, &WriteOptions { ascii }).expect("write");
+            write_points(
+                &path,
+                &points,
+                &WriteOptions {
+                    ascii,
+                    ..WriteOptions::default()
+                },
+            )
+            .expect("write");
             let mut r = BufReader::new(fs::File::open(&path).expect("open"));
             let ply = Parser::<DefaultElement>::new()
                 .read_ply(&mut r)

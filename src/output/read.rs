@@ -866,7 +866,10 @@ mod tests {
             &mut out,
             mesh,
             format,
-            &WriteOptions { ascii },
+            &WriteOptions {
+                ascii,
+                ..WriteOptions::default()
+            },
             Path::new("m"),
         )
         .expect("encode");
@@ -888,7 +891,15 @@ mod tests {
                     mesh.face_alpha = None;
                 }
                 let path = dir.path().join(format!("{alpha}-{name}"));
-                write_mesh(&path, &mesh, &WriteOptions { ascii }).expect("write");
+                write_mesh(
+                    &path,
+                    &mesh,
+                    &WriteOptions {
+                        ascii,
+                        ..WriteOptions::default()
+                    },
+                )
+                .expect("write");
                 let back = read_mesh(&path).expect("read");
                 if !name.to_lowercase().ends_with(".ply") {
                     // OBJ and OFF cannot carry alpha.
