@@ -424,7 +424,11 @@ fn run(input: Input<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Erro
     let n = input.points.as_slice().len() as u64;
     params.limits.check(n, held_bytes, params.backend)?;
     let threads = params.threads;
-    if threads == 0 || threads == rayon::current_num_threads() {
+    // On a worker of a rayon pool, one thread means this worker: a pool of its own would let the
+    // waiting worker take up the next crown of its pool inside this one, and so on, without
+    // bound (the forest's 20,500 trees overflowed the stack that way).
+    let on_worker = threads == 1 && rayon::current_thread_index().is_some();
+    if threads == 0 || threads == rayon::current_num_threads() || on_worker {
         return selected(input, params);
     }
     // The crown does not depend on the thread count: where no pool of that size can be had,

@@ -121,7 +121,9 @@ pub struct Params {
     /// Global (one alpha) or local (repaired) crown.
     pub method: Method,
     /// Threads for the whole reconstruction; `0`: the current rayon pool (all cores unless the
-    /// caller built a smaller one). The crown does not depend on it.
+    /// caller built a smaller one). Called from a worker of a rayon pool, `1` triangulates
+    /// sequentially on that worker, and the few parallel steps share that pool rather than
+    /// starting one of their own. The crown does not depend on it.
     pub threads: usize,
     /// Refuse clouds over these limits before triangulating.
     pub limits: Limits,

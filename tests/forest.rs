@@ -75,7 +75,7 @@ fn outputs(dir: &Path, with_run: bool) -> Vec<(String, Vec<u8>)> {
     out
 }
 
-fn rows(dir: &Path) -> Vec<Vec<String>> {
+fn read_rows(dir: &Path) -> Vec<Vec<String>> {
     let text = fs::read_to_string(dir.join("crowns.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -142,12 +142,26 @@ fn the_lidr_plot_gives_a_row_per_tree_and_the_tiny_trees_fail_alone() {
         stderr.contains("205 trees (ids from treeID), 8296 of 37657 points without a tree"),
         "{stderr}"
     );
-    let rows = rows(&out);
+    let rows = read_rows(&out);
     assert_eq!(rows.len(), 205);
     let ids: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
     assert!(ids.windows(2).all(|w| w[0] < w[1]), "sorted by id");
     let failed: Vec<&Vec<String>> = rows.iter().filter(|r| r[1] == "failed").collect();
-    assert!(failed.len() >= 5, "{failed:?}");
+    // The 5 trees of 1 to 3 points, and tree 117, whose 4 points are 2 once the ground is out.
+    let failed_ids: Vec<&str> = failed.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(failed_ids, ["12", "66", "74", "117", "121", "149"]);
+    // Keeping the ground points: 200 crowns, the 5 tiny trees fail.
+    let all = dir.path().join("all");
+    let o = forest(&[s(&plot), "-o", s(&all), "--drop-classes", "none", "-q"]);
+    assert_eq!(o.status.code(), Some(4));
+    let kept = read_rows(&all);
+    assert_eq!(kept.iter().filter(|r| r[1] == "ok").count(), 200);
+    let tiny: Vec<&str> = kept
+        .iter()
+        .filter(|r| r[1] == "failed")
+        .map(|r| r[0].as_str())
+        .collect();
+    assert_eq!(tiny, ["12", "66", "74", "121", "149"]);
     for r in &failed {
         assert!(!r[2].is_empty(), "a reason: {r:?}");
         let points: usize = r[3].parse().unwrap();
@@ -351,7 +365,7 @@ fn failures_are_rows_and_the_folder_is_refused_overwritten_and_resumed() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let r = rows(&out);
+    let r = read_rows(&out);
     assert_eq!(
         r.iter()
             .map(|r| (r[0].as_str(), r[1].as_str()))
@@ -502,7 +516,7 @@ fn per_tree_files_and_ctrl_c_leave_only_complete_trees() {
     args.extend(["-o", s(&clean), "-q"]);
     assert_eq!(forest(&args).status.code(), Some(0));
     assert_eq!(outputs(&out, true), outputs(&clean, true));
-    let r = rows(&clean);
+    let r = read_rows(&clean);
     let ids: Vec<&str> = r.iter().map(|r| r[0].as_str()).collect();
     let mut stems: Vec<&str> = scans
         .iter()
@@ -510,4 +524,51 @@ fn per_tree_files_and_ctrl_c_leave_only_complete_trees() {
         .collect();
     stems.sort();
     assert_eq!(ids, stems);
+}
+
+#[test]
+fn thousands_of_trees_on_two_threads_and_a_one_point_tree_file() {
+    // 3,000 trees (tetrahedra) side by side: a pool per tree nested in the forest's pool once
+    // recursed until the stack overflowed (on 20,500 trees); one thread per tree now runs on
+    // the forest's worker itself.
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("x y z tree_id\n");
+    for t in 0..3000 {
+        let (x, y) = ((t % 60) as f64 * 3.0, (t / 60) as f64 * 3.0);
+        for (dx, dy, dz) in [
+            (0.0, 0.0, 0.0),
+            (1.0, 0.0, 0.0),
+            (0.0, 1.0, 0.0),
+            (0.0, 0.0, 1.0),
+            (0.3, 0.3, 0.3),
+        ] {
+            text.push_str(&format!("{} {} {} {t}\n", x + dx, y + dy, dz));
+        }
+    }
+    let plot = dir.path().join("many.txt");
+    fs::write(&plot, text).unwrap();
+    let out = dir.path().join("many");
+    let o = forest(&[s(&plot), "-o", s(&out), "-q", "--threads", "2"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(read_rows(&out).len(), 3000);
+    // Per-tree files: a file of one point is a failed tree, not a failed run.
+    let (a, b) = (dir.path().join("a.xyz"), dir.path().join("b.xyz"));
+    fs::write(&a, "0 0 0\n").unwrap();
+    fs::write(&b, "0 0 0\n1 0 0\n0 1 0\n0 0 1\n0.2 0.2 0.2\n").unwrap();
+    let out = dir.path().join("files");
+    let o = forest(&[s(&a), s(&b), "-o", s(&out), "-q"]);
+    assert_eq!(
+        o.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r = read_rows(&out);
+    assert_eq!((r[0][0].as_str(), r[0][1].as_str()), ("a", "failed"));
+    assert_eq!((r[1][0].as_str(), r[1][1].as_str()), ("b", "ok"));
 }

@@ -18,7 +18,7 @@ use crate::crown::{reconstruct_cloud, Crown};
 use crate::error::Error;
 use crate::params::Params;
 use crate::points::ids::{read_tree_ids, IdError, TreeIds};
-use crate::points::{read_points, Cloud, Format, ReadError};
+use crate::points::{read_points_any_shape, Cloud, Format, ReadError};
 
 /// A tree's id: a number from a plot's id attribute, or a per-tree file's stem.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,7 +131,7 @@ pub enum ForestError {
 pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, ForestError> {
     let mut clouds = Vec::with_capacity(inputs.len());
     for path in inputs {
-        clouds.push(read_points(path)?);
+        clouds.push(read_points_any_shape(path)?);
     }
     let mut ids: Vec<Option<TreeIds>> = Vec::with_capacity(inputs.len());
     for (path, cloud) in inputs.iter().zip(&clouds) {

@@ -109,6 +109,21 @@ pub struct Cloud {
 /// non-finite or out-of-range coordinate, no points at all, fewer than four distinct points, or
 /// all points on one line or plane.
 pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
+    read_checked(path, true)
+}
+
+/// [`read_points`] for files that hold several trees or one small one (the forest's inputs):
+/// every check but the whole cloud's shape, so a file of fewer than four distinct points, or of
+/// points on one plane, is read; each tree's own crown decides.
+///
+/// # Errors
+///
+/// As [`read_points`], but for the cloud's shape.
+pub fn read_points_any_shape(path: &Path) -> Result<Cloud, ReadError> {
+    read_checked(path, false)
+}
+
+fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
     let format = format_of(path)?;
     let metadata = std::fs::metadata(path).map_err(|e| ReadError::io(path, e))?;
     if metadata.is_dir() {
@@ -132,7 +147,11 @@ pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
             (las.points, Some(las.classes), las.format, 0)
         }
     };
-    validate::validate(path, &points)?;
+    if whole_cloud {
+        validate::validate(path, &points)?;
+    } else {
+        validate::validate_coordinates(path, &points)?;
+    }
     Ok(Cloud {
         points,
         classes,

@@ -86,6 +86,12 @@ pub(crate) fn coordinate_error(
 
 /// Checks a whole cloud: not empty, every coordinate in range, four distinct points spanning 3D.
 pub(crate) fn validate(path: &Path, points: &[DVec3]) -> Result<(), ReadError> {
+    validate_coordinates(path, points)?;
+    check_spans_3d(path, points)
+}
+
+/// Checks every point: not empty, every coordinate in range.
+pub(crate) fn validate_coordinates(path: &Path, points: &[DVec3]) -> Result<(), ReadError> {
     if points.is_empty() {
         return Err(ReadError::NoPoints {
             path: path.to_path_buf(),
@@ -96,7 +102,7 @@ pub(crate) fn validate(path: &Path, points: &[DVec3]) -> Result<(), ReadError> {
             return Err(coordinate_error(path, index, None, p, value, problem));
         }
     }
-    check_spans_3d(path, points)
+    Ok(())
 }
 
 fn c2(a: f64, b: f64) -> Coord<f64> {
