@@ -33,15 +33,7 @@ fn ply_reads_back_with_ply_rs() {
     let mesh = tetrahedron();
     for ascii in [false, true] {
         let path = dir.path().join(format!("crown-{ascii}.ply"));
-        write_mesh(
-            &path,
-            &mesh,
-            &WriteOptions {
-                ascii,
-                ..WriteOptions::default()
-            },
-        )
-        .expect("write");
+        write_mesh(&path, &mesh, &WriteOptions::ascii(ascii)).expect("write");
 
         let mut r = BufReader::new(fs::File::open(&path).expect("open"));
         let ply = Parser::<DefaultElement>::new()
@@ -101,15 +93,7 @@ fn every_mesh_format_reads_back_exactly() {
         ("crown.off", false),
     ] {
         let path = dir.path().join(name);
-        write_mesh(
-            &path,
-            &mesh,
-            &WriteOptions {
-                ascii,
-                ..WriteOptions::default()
-            },
-        )
-        .expect(name);
+        write_mesh(&path, &mesh, &WriteOptions::ascii(ascii)).expect(name);
         let mut want = mesh.clone();
         if !name.ends_with(".ply") {
             want.face_alpha = None;
@@ -140,15 +124,7 @@ fn every_mesh_format_is_written_and_text_is_exact() {
     for name in ["crown.ply", "crown.obj", "crown.off"] {
         let path = dir.path().join(name);
         assert!(MeshFormat::from_path(&path).is_ok());
-        write_mesh(
-            &path,
-            &mesh,
-            &WriteOptions {
-                ascii: true,
-                ..WriteOptions::default()
-            },
-        )
-        .expect(name);
+        write_mesh(&path, &mesh, &WriteOptions::ascii(true)).expect(name);
         let text = fs::read_to_string(&path).expect("text");
         assert!(
             text.contains("1181234.567 2861234.89 0.30000000000000004\n"),

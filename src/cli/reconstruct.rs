@@ -97,10 +97,7 @@ fn outputs(a: &ReconstructArgs) -> Result<Outputs> {
         boundary_points: a.boundary_points.clone(),
         projection: a.projection.clone(),
         outliers: a.selection.outliers_out.clone(),
-        options: WriteOptions {
-            ascii: a.ascii,
-            ..WriteOptions::default()
-        },
+        options: WriteOptions::ascii(a.ascii),
     })
 }
 

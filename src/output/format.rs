@@ -89,6 +89,16 @@ pub struct WriteOptions {
     pub no_sync: bool,
 }
 
+impl WriteOptions {
+    /// Options with PLY as ASCII (`true`) or binary, flushed to disk.
+    pub fn ascii(ascii: bool) -> WriteOptions {
+        WriteOptions {
+            ascii,
+            ..WriteOptions::default()
+        }
+    }
+}
+
 fn extension_of(path: &Path) -> Option<&str> {
     path.extension().and_then(|e| e.to_str())
 }

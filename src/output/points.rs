@@ -118,15 +118,7 @@ mod tests {
             (true, Encoding::Ascii),
         ] {
             let path = dir.path().join(format!("p-{ascii}.ply"));
-            write_points(
-                &path,
-                &points,
-                &WriteOptions {
-                    ascii,
-                    ..WriteOptions::default()
-                },
-            )
-            .expect("write");
+            write_points(&path, &points, &WriteOptions::ascii(ascii)).expect("write");
             let mut r = BufReader::new(fs::File::open(&path).expect("open"));
             let ply = Parser::<DefaultElement>::new()
                 .read_ply(&mut r)

@@ -866,10 +866,7 @@ mod tests {
             &mut out,
             mesh,
             format,
-            &WriteOptions {
-                ascii,
-                ..WriteOptions::default()
-            },
+            &WriteOptions::ascii(ascii),
             Path::new("m"),
         )
         .expect("encode");
@@ -891,15 +888,7 @@ mod tests {
                     mesh.face_alpha = None;
                 }
                 let path = dir.path().join(format!("{alpha}-{name}"));
-                write_mesh(
-                    &path,
-                    &mesh,
-                    &WriteOptions {
-                        ascii,
-                        ..WriteOptions::default()
-                    },
-                )
-                .expect("write");
+                write_mesh(&path, &mesh, &WriteOptions::ascii(ascii)).expect("write");
                 let back = read_mesh(&path).expect("read");
                 if !name.to_lowercase().ends_with(".ply") {
                     // OBJ and OFF cannot carry alpha.
