@@ -445,7 +445,10 @@ fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
     let all = input.points.as_slice();
     let selection = select(all, input.classes.as_deref(), &params.selection);
     let report = &selection.report;
-    if report.points_used < report.points_in && report.points_used < 4 {
+    // Whether the selection left points out: then the crown is built on a copy of the kept
+    // points, and its indices are mapped back to the input's.
+    let narrowed = report.points_used < report.points_in;
+    if narrowed && report.points_used < 4 {
         return Err(SelectionError {
             file: input.source,
             report: selection.report,
@@ -457,7 +460,7 @@ fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
         .iter()
         .map(|&i| InputPoint::of(i, all[i as usize]))
         .collect();
-    let subset = (report.points_used < report.points_in).then(|| {
+    let subset = narrowed.then(|| {
         selection
             .kept
             .iter()
@@ -475,7 +478,7 @@ fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
     crown.timings.total_s += select_s;
     crown.source = input.source;
     crown.outliers = outliers;
-    if crown.selection.points_used < crown.selection.points_in {
+    if narrowed {
         let kept = &selection.kept;
         for v in &mut crown.vertex_points {
             *v = kept[*v as usize];
