@@ -374,12 +374,7 @@ pub fn read_points(path: impl AsRef<Path>) -> Result<Cloud, Error> {
 /// [`Params::limits`]; [`Error::Triangulation`] for points with no 3D triangulation or a
 /// failed backend; [`Error::NoValidAlpha`] when the global search finds no valid alpha.
 pub fn reconstruct(points: &[DVec3], params: &Params) -> Result<Crown, Error> {
-    let input = Input {
-        points: Points::Borrowed(points),
-        classes: None,
-        source: None,
-    };
-    run(input, 0, params)
+    run(Input::borrowed(points), 0, params)
 }
 
 /// [`reconstruct`] a cloud read by [`read_points`], taking it: its points are freed once they
@@ -389,19 +384,35 @@ pub fn reconstruct(points: &[DVec3], params: &Params) -> Result<Crown, Error> {
 /// # Errors
 /// As [`reconstruct`].
 pub fn reconstruct_cloud(cloud: Cloud, params: &Params) -> Result<Crown, Error> {
-    let input = Input {
-        points: Points::Owned(cloud.points),
-        classes: cloud.classes,
-        source: Some(cloud.source),
-    };
-    run(input, cloud.held_bytes, params)
+    let held = cloud.held_bytes;
+    run(Input::owned(cloud), held, params)
 }
 
 /// What [`run`] reconstructs.
-struct Input<'a> {
+pub(crate) struct Input<'a> {
     points: Points<'a>,
     classes: Option<Vec<u8>>,
     source: Option<PathBuf>,
+}
+
+impl<'a> Input<'a> {
+    /// The caller's points.
+    pub(crate) fn borrowed(points: &'a [DVec3]) -> Input<'a> {
+        Input {
+            points: Points::Borrowed(points),
+            classes: None,
+            source: None,
+        }
+    }
+
+    /// A cloud's points, classes and file.
+    pub(crate) fn owned(cloud: Cloud) -> Input<'a> {
+        Input {
+            points: Points::Owned(cloud.points),
+            classes: cloud.classes,
+            source: Some(cloud.source),
+        }
+    }
 }
 
 /// The points to reconstruct: the caller's, or ours to free after the triangulation.
@@ -420,6 +431,24 @@ impl Points<'_> {
 }
 
 fn run(input: Input<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Error> {
+    let mut once = Some(params.method);
+    let crowns = run_planned(input, held_bytes, params, &mut |_| once.take())?;
+    Ok(crowns
+        .into_iter()
+        .next()
+        .expect("a plan of one method gives one crown"))
+}
+
+/// Which crown to make next on the one triangulation, given the crowns made so far; `None` ends.
+pub(crate) type Plan<'a> = dyn FnMut(&[Crown]) -> Option<Method> + Send + 'a;
+
+/// One triangulation of the selected points, then a crown for each method `plan` gives.
+pub(crate) fn run_planned(
+    input: Input<'_>,
+    held_bytes: u64,
+    params: &Params,
+    plan: &mut Plan<'_>,
+) -> Result<Vec<Crown>, Error> {
     params.validate()?;
     let n = input.points.as_slice().len() as u64;
     params.limits.check(n, held_bytes, params.backend)?;
@@ -429,18 +458,18 @@ fn run(input: Input<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Erro
     // bound (the forest's 20,500 trees overflowed the stack that way).
     let on_worker = threads == 1 && rayon::current_thread_index().is_some();
     if threads == 0 || threads == rayon::current_num_threads() || on_worker {
-        return selected(input, params);
+        return selected(input, params, plan);
     }
     // The crown does not depend on the thread count: where no pool of that size can be had,
     // the current one gives the same answer.
     match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-        Ok(pool) => pool.install(|| selected(input, params)),
-        Err(_) => selected(input, params),
+        Ok(pool) => pool.install(|| selected(input, params, plan)),
+        Err(_) => selected(input, params, plan),
     }
 }
 
-/// Select the crown's points, reconstruct them, and give the crown input indices.
-fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
+/// Select the crown's points, reconstruct them, and give the crowns input indices.
+fn selected(input: Input<'_>, params: &Params, plan: &mut Plan<'_>) -> Result<Vec<Crown>, Error> {
     let start = Instant::now();
     let all = input.points.as_slice();
     let selection = select(all, input.classes.as_deref(), &params.selection);
@@ -455,7 +484,7 @@ fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
         }
         .into());
     }
-    let outliers = selection
+    let outliers: Vec<InputPoint> = selection
         .outliers
         .iter()
         .map(|&i| InputPoint::of(i, all[i as usize]))
@@ -473,23 +502,25 @@ fn selected(input: Input<'_>, params: &Params) -> Result<Crown, Error> {
         None => input.points,
     };
     let select_s = start.elapsed().as_secs_f64();
-    let mut crown = build(points, &selection, params)?;
-    crown.timings.select_s = select_s;
-    crown.timings.total_s += select_s;
-    crown.source = input.source;
-    crown.outliers = outliers;
-    if narrowed {
-        let kept = &selection.kept;
-        for v in &mut crown.vertex_points {
-            *v = kept[*v as usize];
-        }
-        if let Outcome::Global { alpha_set_by, .. } = &mut crown.outcome {
-            for p in alpha_set_by {
-                p.index = kept[p.index as usize];
+    let mut crowns = build(points, &selection, params, plan)?;
+    for crown in &mut crowns {
+        crown.timings.select_s = select_s;
+        crown.timings.total_s += select_s;
+        crown.source.clone_from(&input.source);
+        crown.outliers.clone_from(&outliers);
+        if narrowed {
+            let kept = &selection.kept;
+            for v in &mut crown.vertex_points {
+                *v = kept[*v as usize];
+            }
+            if let Outcome::Global { alpha_set_by, .. } = &mut crown.outcome {
+                for p in alpha_set_by {
+                    p.index = kept[p.index as usize];
+                }
             }
         }
     }
-    Ok(crown)
+    Ok(crowns)
 }
 
 /// `f` as the stage `stage`, announced to the progress callback.
@@ -500,7 +531,12 @@ fn staged<T>(params: &Params, stage: Stage, f: impl FnOnce() -> T) -> T {
     out
 }
 
-fn build(points: Points<'_>, selection: &Selected, params: &Params) -> Result<Crown, Error> {
+fn build(
+    points: Points<'_>,
+    selection: &Selected,
+    params: &Params,
+    plan: &mut Plan<'_>,
+) -> Result<Vec<Crown>, Error> {
     let stage = Stage::Triangulate {
         points: points.as_slice().len(),
     };
@@ -519,39 +555,51 @@ fn build(points: Points<'_>, selection: &Selected, params: &Params) -> Result<Cr
     // The recentred copy is all the rest needs.
     drop(points);
     let start = Instant::now();
-    let (extracted, outcome) = match params.method {
-        Method::Global { search, criterion } => global(&prepared, params, search, criterion)?,
-        Method::Local {
-            options,
-            compare_global,
-        } => local(&prepared, params, options, compare_global),
-    };
-    let search_s = start.elapsed().as_secs_f64();
-    let start = Instant::now();
     let interval = params.report.then(|| prepared.interval());
     let interval_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let hull = params.metrics.then(|| convex_hull(&prepared));
-    let mut crown = assemble(
-        &prepared,
-        extracted,
-        outcome,
-        params.backend,
-        interval,
-        selection.report.clone(),
-    );
-    crown.metrics = hull.map(|hull| measure(&crown.mesh, crown.volume, crown.area, &hull, heights));
-    let metrics_s = start.elapsed().as_secs_f64();
-    crown.timings = Timings {
-        triangulate_s: prepared.triangulate_s,
-        classify_s: prepared.classify_s,
-        interval_s,
-        search_s,
-        metrics_s,
-        total_s: prepared.triangulate_s + prepared.classify_s + interval_s + search_s + metrics_s,
-        ..Timings::default()
-    };
-    Ok(crown)
+    let hull_s = start.elapsed().as_secs_f64();
+    let mut crowns = Vec::new();
+    while let Some(method) = plan(&crowns) {
+        let start = Instant::now();
+        let (extracted, outcome) = match method {
+            Method::Global { search, criterion } => global(&prepared, params, search, criterion)?,
+            Method::Local {
+                options,
+                compare_global,
+            } => local(&prepared, params, options, compare_global),
+        };
+        let search_s = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let mut crown = assemble(
+            &prepared,
+            extracted,
+            outcome,
+            params.backend,
+            interval,
+            selection.report.clone(),
+        );
+        crown.metrics = hull
+            .as_ref()
+            .map(|hull| measure(&crown.mesh, crown.volume, crown.area, hull, heights));
+        let metrics_s = hull_s + start.elapsed().as_secs_f64();
+        crown.timings = Timings {
+            triangulate_s: prepared.triangulate_s,
+            classify_s: prepared.classify_s,
+            interval_s,
+            search_s,
+            metrics_s,
+            total_s: prepared.triangulate_s
+                + prepared.classify_s
+                + interval_s
+                + search_s
+                + metrics_s,
+            ..Timings::default()
+        };
+        crowns.push(crown);
+    }
+    Ok(crowns)
 }
 
 /// The convex hull of the triangulated points: the union of the Delaunay cells, so its volume

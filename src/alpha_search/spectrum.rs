@@ -47,6 +47,23 @@ pub fn sample_values(radii: &Radii, samples: usize, extra: &[f64]) -> Vec<f64> {
     values
 }
 
+/// At most `most` of the spectrum values in `[lo, hi]`, evenly spread by rank: a close look at
+/// one stretch of alpha (where the searches land).
+pub fn window_values(radii: &Radii, lo: f64, hi: f64, most: usize) -> Vec<f64> {
+    let inside: Vec<f64> = radii
+        .spectrum()
+        .into_iter()
+        .filter(|r| r.is_finite() && *r >= lo && *r <= hi)
+        .collect();
+    if inside.len() <= most {
+        return inside;
+    }
+    let step = (inside.len() - 1) as f64 / (most.max(2) - 1) as f64;
+    (0..most.max(2))
+        .map(|k| inside[((k as f64 * step).round() as usize).min(inside.len() - 1)])
+        .collect()
+}
+
 /// The curve at `values` (ascending): one full manifold test per value, cells added in radius
 /// order between them.
 pub fn curve(

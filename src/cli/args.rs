@@ -28,6 +28,10 @@ pub enum Command {
     /// A crown for every tree of a segmented plot (or of one file per tree): one table, a map
     /// layer and a mesh per tree.
     Forest(Box<ForestArgs>),
+    /// Render crown meshes (and optionally their cloud's points) into a PNG: shaded, one or
+    /// several views side by side, with a scale bar and, where colour means something, a colour
+    /// bar.
+    Render(RenderArgs),
     /// Time CGAL's Delaunay triangulation, CGAL's alpha shapes and crownshape end to end, side
     /// by side (medians of several runs; a markdown table on stdout).
     Bench(BenchArgs),
@@ -129,6 +133,96 @@ pub struct ReconstructArgs {
     /// GeoJSON FeatureCollection, in the input's coordinates.
     #[arg(long, value_name = "FILE.geojson")]
     pub projection: Option<PathBuf>,
+    /// Write N levels of detail, tight to coarse: the local method at alpha0 growing from its
+    /// default to the global alpha, the coarsest the global crown. Into one glTF (MSFT_lod) when
+    /// the output is .glb/.gltf, else as MESH's stem + ".lod0", ".lod1"... The report lists each.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(2..=8))]
+    pub lod: Option<u32>,
+    #[command(flatten)]
+    pub look: LookArgs,
+}
+
+/// How glTF meshes look.
+#[derive(Debug, Args)]
+pub struct LookArgs {
+    /// glTF colour: alpha (a ramp over the local method's face alphas), height, uniform, or
+    /// #RRGGBB [default: alpha for the local method, else a green].
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colouring)]
+    pub colour: Option<crownshape::output::Colouring>,
+    /// glTF opacity, 0 (invisible) to 1 (opaque); below 1 the material blends.
+    #[arg(long, value_name = "A", default_value_t = 1.0, value_parser = parse_opacity)]
+    pub opacity: f32,
+}
+
+pub fn parse_colouring(s: &str) -> Result<crownshape::output::Colouring, String> {
+    s.parse()
+        .map_err(|e: crownshape::output::ColouringParseError| e.to_string())
+}
+
+fn parse_opacity(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(a) if (0.0..=1.0).contains(&a) => Ok(a),
+        _ => Err(format!("`{s}` is not an opacity from 0 to 1")),
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Meshes (.ply, .obj, .off), drawn together in one scene.
+    #[arg(required = true)]
+    pub meshes: Vec<PathBuf>,
+    /// The picture (.png).
+    #[arg(short, long, value_name = "PICTURE.png")]
+    pub output: PathBuf,
+    /// A point cloud to draw over the meshes (any format `reconstruct` reads).
+    #[arg(long, value_name = "CLOUD")]
+    pub points: Option<PathBuf>,
+    /// Views side by side: side, top, iso, or all (comma-separated for several).
+    #[arg(long, value_name = "VIEW", default_value = "iso", value_parser = parse_views)]
+    pub view: Views,
+    /// The picture's size, legend strip included [default: 640 x 684 pixels a view].
+    #[arg(long, value_name = "WxH", value_parser = parse_picture_size)]
+    pub size: Option<(u32, u32)>,
+    /// Colour: alpha (the local method's face alphas), height, uniform, or #RRGGBB [default:
+    /// alpha where the meshes carry alphas, else a green].
+    #[arg(long, value_name = "COLOUR", value_parser = parse_colouring)]
+    pub colour: Option<crownshape::output::Colouring>,
+    /// Samples per pixel along each axis, averaged (1: none).
+    #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub supersample: u32,
+    /// Each mesh in views of its own, side by side at one scale (to compare crowns), instead of
+    /// all in one scene.
+    #[arg(long)]
+    pub apart: bool,
+    /// No summary on stderr (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The views of `--view`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Views(pub Vec<crownshape::render::View>);
+
+fn parse_views(s: &str) -> Result<Views, String> {
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(Views(crownshape::render::View::ALL.to_vec()));
+    }
+    s.split(',')
+        .map(|v| v.trim().parse())
+        .collect::<Result<_, _>>()
+        .map(Views)
+}
+
+fn parse_picture_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not a size WxH in pixels, e.g. 1200x800 (each 16 to 8192)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (16..=8192).contains(n))
+    };
+    Ok((side(w).ok_or_else(bad)?, side(h).ok_or_else(bad)?))
 }
 
 /// How the crown is found (both `reconstruct` and `forest`).
@@ -249,6 +343,10 @@ pub struct SpectrumArgs {
     /// Judge validity with the single-component criterion too.
     #[arg(long)]
     pub single_component: bool,
+    /// Also draw the curve (.png or .svg): validity bands along alpha, volume and boundary
+    /// faces, the exact and the bisection alphas marked.
+    #[arg(long, value_name = "PICTURE")]
+    pub plot: Option<PathBuf>,
 }
 
 /// A part of `crownshape bench`.
@@ -300,9 +398,14 @@ pub struct ForestArgs {
     /// TreeID, final_segs, instance, PredInstance the plot has.
     #[arg(long, value_name = "NAME")]
     pub tree_id: Option<String>,
-    /// The meshes' format.
+    /// The meshes' format; with glb or gltf, also one scene of every crown (crowns.glb or
+    /// crowns.gltf), a node per tree named by its id.
     #[arg(long, value_enum, default_value_t = MeshFormatArg::Ply)]
     pub format: MeshFormatArg,
+    /// Also draw a top view of the points with every crown's projection outlined and the
+    /// failed trees crossed out (.png).
+    #[arg(long, value_name = "PICTURE.png")]
+    pub preview: Option<PathBuf>,
     /// Write into a folder that holds another run's outputs, replacing them.
     #[arg(long, conflicts_with = "resume")]
     pub overwrite: bool,
@@ -328,6 +431,8 @@ pub struct ForestArgs {
     pub selection: SelectionArgs,
     #[command(flatten)]
     pub limits: LimitArgs,
+    #[command(flatten)]
+    pub look: LookArgs,
 }
 
 /// A mesh format for the forest's trees.
@@ -339,4 +444,8 @@ pub enum MeshFormatArg {
     Obj,
     /// OFF.
     Off,
+    /// Binary glTF.
+    Glb,
+    /// glTF with a .bin beside it.
+    Gltf,
 }

@@ -13,15 +13,24 @@ use serde::Serialize;
 
 use crownshape::forest::table::{file_stem, write_csv, write_geojson, write_json, Row};
 use crownshape::forest::{gather, grow, Forest, Grown};
-use crownshape::{Method, Params, WriteOptions};
+use crownshape::output::{Colouring, GltfScene, Look};
+use crownshape::render::{forest_preview, PreviewTree};
+use crownshape::{DVec3, Method, Params, WriteOptions};
 
 use super::args::{ForestArgs, MeshFormatArg};
 use super::progress::{note, Indicator};
 use super::reconstruct::{method, selection};
 use super::{backend, exit, limits, UsageError};
 
-/// The files a run writes at the top of its folder.
-const TABLES: [&str; 3] = ["crowns.csv", "crowns.json", "crowns.geojson"];
+/// The files a run writes at the top of its folder (the scene only with glTF trees).
+const TABLES: [&str; 6] = [
+    "crowns.csv",
+    "crowns.json",
+    "crowns.geojson",
+    "crowns.glb",
+    "crowns.gltf",
+    "crowns.bin",
+];
 
 pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let total = Instant::now();
@@ -53,14 +62,24 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
         );
     }
     let summary = Summary::of(&forest, &a);
+    // The preview draws every tree's points, and marks a failed tree at its points' centre.
+    let preview = a.preview.as_ref().map(|_| Preview::of(&forest));
     let (forest, mut rows) = resumed(forest, &trees_dir, &a)?;
     let extension = extension(a.format);
+    let look = look(&a, &params);
+    let scene = matches!(a.format, MeshFormatArg::Glb | MeshFormatArg::Gltf)
+        .then(|| Mutex::new(GltfScene::new(look)));
     let bar = Indicator::trees(a.quiet, forest.trees.len() as u64);
     let points_done = AtomicUsize::new(0);
     let write_failures = Mutex::new(BTreeMap::new());
     let new_rows = grow(forest, &params, |grown: Grown| {
         let mut row = Row::of(&grown);
-        if let Err(e) = write_tree(&trees_dir, &grown, &row, extension) {
+        if let (Some(scene), Ok(crown)) = (&scene, &grown.crown) {
+            if let Ok(mut scene) = scene.lock() {
+                scene.add(grown.id.clone(), &grown.id.label, &[crown.mesh()]);
+            }
+        }
+        if let Err(e) = write_tree(&trees_dir, &grown, &row, extension, look) {
             write_failures
                 .lock()
                 .map(|mut f| f.insert(row.tree_id.clone(), format!("{e:#}")))
@@ -96,6 +115,24 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     rows.extend(new_rows);
     rows.sort_by_key(|r| summary.order(&r.tree_id));
     write_tables(&a.output, &rows, &summary, &params)?;
+    if let Some(scene) = scene {
+        let scene = scene
+            .into_inner()
+            .map_err(|_| anyhow::anyhow!("a tree's thread panicked"))?;
+        let path = a.output.join(format!("crowns.{extension}"));
+        scene.write(&path, true)?;
+        note(
+            a.quiet,
+            &format!(
+                "wrote {} ({} crowns)",
+                path.display(),
+                rows.iter().filter(|r| r.is_ok()).count()
+            ),
+        );
+    }
+    if let (Some(path), Some(preview)) = (&a.preview, preview) {
+        preview.write(path, &rows, a.quiet)?;
+    }
     let failed = rows.iter().filter(|r| !r.is_ok()).count();
     if !a.quiet {
         eprintln!(
@@ -135,6 +172,21 @@ fn params(a: &ForestArgs) -> Result<Params> {
         progress: None,
     };
     params.validate().map_err(|e| UsageError(format!("{e}")))?;
+    if a.resume && matches!(a.format, MeshFormatArg::Glb | MeshFormatArg::Gltf) {
+        bail!(UsageError(
+            "--resume cannot rebuild the glTF scene from the trees an earlier run wrote: run \
+             --format glb or gltf without --resume (or resume with ply, obj or off)"
+                .into()
+        ));
+    }
+    if let Some(p) = &a.preview {
+        if !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+            bail!(UsageError(format!(
+                "{}: the preview is written as .png",
+                p.display()
+            )));
+        }
+    }
     if a.selection.outliers_out.is_some() {
         bail!(UsageError(
             "--outliers-out applies to reconstruct; forest counts each tree's outliers".into()
@@ -148,8 +200,84 @@ fn extension(f: MeshFormatArg) -> &'static str {
         MeshFormatArg::Ply => "ply",
         MeshFormatArg::Obj => "obj",
         MeshFormatArg::Off => "off",
+        MeshFormatArg::Glb => "glb",
+        MeshFormatArg::Gltf => "gltf",
     }
 }
+
+/// The glTF look: as asked, else the local method's face alphas or one green.
+fn look(a: &ForestArgs, params: &Params) -> Look {
+    let colour = a.look.colour.unwrap_or(match params.method {
+        Method::Local { .. } => Colouring::Alpha,
+        Method::Global { .. } => Colouring::default(),
+    });
+    Look {
+        colour,
+        opacity: a.look.opacity,
+    }
+}
+
+/// What `--preview` needs from the forest before its trees are grown.
+struct Preview {
+    points: Vec<DVec3>,
+    centres: BTreeMap<String, [f64; 2]>,
+}
+
+impl Preview {
+    fn of(forest: &Forest) -> Preview {
+        let centres = forest
+            .trees
+            .iter()
+            .map(|t| {
+                let n = t.points.len().max(1) as f64;
+                let c = t
+                    .points
+                    .iter()
+                    .fold([0.0; 2], |c, p| [c[0] + p.x, c[1] + p.y]);
+                (t.id.label.clone(), [c[0] / n, c[1] / n])
+            })
+            .collect();
+        Preview {
+            points: forest
+                .trees
+                .iter()
+                .flat_map(|t| t.points.iter().copied())
+                .collect(),
+            centres,
+        }
+    }
+
+    /// The top view: every crown outlined, every failed tree crossed out.
+    fn write(&self, path: &Path, rows: &[Row], quiet: bool) -> Result<()> {
+        let trees: Vec<PreviewTree> = rows
+            .iter()
+            .filter_map(|r| {
+                if r.is_ok() {
+                    Some(PreviewTree::Crown(r.projection.clone()))
+                } else {
+                    self.centres
+                        .get(&r.tree_id)
+                        .map(|&c| PreviewTree::Failed(c))
+                }
+            })
+            .collect();
+        let image = forest_preview(&self.points, &trees, PREVIEW_WIDTH);
+        image.write_png(path)?;
+        note(
+            quiet,
+            &format!(
+                "wrote {} ({} x {} px)",
+                path.display(),
+                image.width,
+                image.height
+            ),
+        );
+        Ok(())
+    }
+}
+
+/// The preview's width in pixels.
+const PREVIEW_WIDTH: u32 = 1000;
 
 /// Create the folder; refuse one that holds another run's outputs unless `--overwrite` (which
 /// clears them) or `--resume` (which keeps them). Returns `DIR/trees`.
@@ -225,13 +353,14 @@ fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, 
 }
 
 /// A tree's mesh, then its row (whose presence says the tree is complete).
-fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str) -> Result<()> {
+fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str, look: Look) -> Result<()> {
     let stem = file_stem(&grown.id);
     if let Ok(crown) = &grown.crown {
         // Renamed into place whole, but not flushed one by one: a crash of the machine (not of
         // the program) may cost the last trees, which --resume then redoes.
         let options = WriteOptions {
             no_sync: true,
+            look,
             ..WriteOptions::default()
         };
         crown.write_with(trees.join(format!("{stem}.{extension}")), &options)?;

@@ -7,6 +7,7 @@ pub mod exit;
 mod forest;
 mod progress;
 mod reconstruct;
+mod render;
 mod signals;
 
 use std::io::Write;
@@ -20,8 +21,9 @@ use clap::Parser;
 use crownshape::alpha_search::{covering_alpha, exact, spectrum, Criterion, NoValidAlpha};
 use crownshape::limits::{available_memory, Limits, ResourceError};
 use crownshape::output::{check_target, same_file, write_atomically, WriteError};
-use crownshape::pipeline::{prepare_with, Prepared};
+use crownshape::pipeline::{prepare_with, Prepared, Search};
 use crownshape::points::{quiet_parser_panics, read_points, Cloud, ReadError};
+use crownshape::render::{spectrum_plot, PlotError, PlotMark};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
 use args::{BackendArg, Cli, Command, InputArgs, LimitArgs, SpectrumArgs, TriangulateArgs};
@@ -70,6 +72,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Triangulate(a) => triangulate(a),
         Command::Spectrum(a) => spectrum(a),
         Command::Forest(a) => forest::run(*a),
+        Command::Render(a) => render::run(a),
         Command::Bench(a) => {
             bench::run(a)?;
             Ok(exit::code(exit::SUCCESS))
@@ -96,6 +99,8 @@ pub fn exit_code_for(err: &anyhow::Error) -> u8 {
         }
         if cause.is::<ReadError>()
             || cause.is::<WriteError>()
+            || cause.is::<PlotError>()
+            || cause.is::<crownshape::output::MeshReadError>()
             || cause.is::<UsageError>()
             || cause.is::<crownshape::forest::ForestError>()
         {
@@ -196,7 +201,7 @@ fn read_and_prepare(common: &InputArgs) -> Result<(Prepared, f64)> {
     Ok((prepared, read_s))
 }
 
-fn refuse_input(input: &Path, target: &Path, what: &str) -> Result<()> {
+pub(crate) fn refuse_input(input: &Path, target: &Path, what: &str) -> Result<()> {
     if same_file(input, target) {
         bail!(UsageError(format!(
             "{what} {} is the input file; refusing to overwrite it",
@@ -218,10 +223,27 @@ fn interval(a: InputArgs) -> Result<ExitCode> {
     Ok(exit::code(exit::SUCCESS))
 }
 
+/// The spectrum plot's size in pixels.
+const PLOT_SIZE: (u32, u32) = (1000, 860);
+/// Spectrum values sampled around the searches' alphas for the plot's close-up.
+const ZOOM_SAMPLES: usize = 300;
+
 fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
-    if let Some(p) = &a.csv {
-        refuse_input(&a.common.input, p, "CSV file")?;
+    for p in a.csv.iter().chain(&a.plot) {
+        refuse_input(&a.common.input, p, "output")?;
         check_target(p)?;
+    }
+    if let Some(p) = &a.plot {
+        let ext = p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("png" | "svg")) {
+            bail!(UsageError(format!(
+                "{}: the plot is written as .png or .svg",
+                p.display()
+            )));
+        }
     }
     let criterion = Criterion {
         single_component: a.single_component,
@@ -231,6 +253,20 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
     let found = exact(t, k, r, prepared.interval(), criterion, &mut |_| {}).ok();
     let mut extra = vec![covering_alpha(k, r)];
     extra.extend(found.as_ref().map(|f| f.alpha));
+    // The paper's bisection, to mark where it lands against the smallest valid alpha.
+    let bisected = a
+        .plot
+        .as_ref()
+        .and_then(|_| prepared.crown(Search::Bisect, criterion, &mut |_| {}).ok())
+        .map(|c| c.found.alpha);
+    extra.extend(bisected);
+    if a.plot.is_some() {
+        // A close look where the searches land: every spectrum value there, up to a few hundred.
+        let (lo, hi) = extra.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+        extra.extend(spectrum::window_values(r, 0.9 * lo, 1.1 * hi, ZOOM_SAMPLES));
+    }
     let values = spectrum::sample_values(r, a.samples, &extra);
     let stage = Indicator::bar(a.common.quiet, "sampling the spectrum");
     let rows = spectrum::curve(
@@ -251,6 +287,25 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
             }
             Ok(())
         })?;
+    }
+    if let Some(p) = &a.plot {
+        let mut marks = vec![PlotMark {
+            label: format!("covering {:.4}", extra[0]),
+            alpha: extra[0],
+            rgb: [120, 120, 120],
+        }];
+        marks.extend(found.as_ref().map(|f| PlotMark {
+            label: format!("exact {:.4}", f.alpha),
+            alpha: f.alpha,
+            rgb: [0, 90, 200],
+        }));
+        marks.extend(bisected.map(|alpha| PlotMark {
+            label: format!("bisection {alpha:.4}"),
+            alpha,
+            rgb: [220, 110, 0],
+        }));
+        spectrum_plot(p, &rows, &marks, PLOT_SIZE.0, PLOT_SIZE.1)?;
+        note(a.common.quiet, &format!("wrote {}", p.display()));
     }
     print_spectrum(&rows)?;
     if !a.common.quiet {

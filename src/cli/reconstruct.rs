@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Result};
 
-use crownshape::output::{check_target, MeshFormat, PointFormat};
+use crownshape::output::{check_target, Colouring, Look, MeshFormat, PointFormat};
 use crownshape::{
     reconstruct_cloud, Alpha0, Classes, Criterion, Crown, LocalOptions, Method, Outliers, Params,
     ParamsError, Search, Selection, WriteOptions,
@@ -17,14 +17,16 @@ use super::args::{MethodArg, MethodArgs, ReconstructArgs, SearchArg, SelectionAr
 use super::progress::{note, reporter};
 use super::{backend, exit, in_context, limits, read_cloud, refuse_input, UsageError};
 
+mod lod;
+
 /// Where the results go, checked before any work.
-struct Outputs {
-    mesh: PathBuf,
-    report: Option<PathBuf>,
-    boundary_points: Option<PathBuf>,
-    projection: Option<PathBuf>,
-    outliers: Option<PathBuf>,
-    options: WriteOptions,
+pub(super) struct Outputs {
+    pub mesh: PathBuf,
+    pub report: Option<PathBuf>,
+    pub boundary_points: Option<PathBuf>,
+    pub projection: Option<PathBuf>,
+    pub outliers: Option<PathBuf>,
+    pub options: WriteOptions,
 }
 
 pub fn run(a: ReconstructArgs) -> Result<ExitCode> {
@@ -32,6 +34,9 @@ pub fn run(a: ReconstructArgs) -> Result<ExitCode> {
     let outputs = outputs(&a)?;
     let params = params(&a)?;
     let (cloud, read_s) = read_cloud(&a.common)?;
+    if let Some(levels) = a.lod {
+        return lod::run(&a, cloud, &params, levels as usize, &outputs, total, read_s);
+    }
     let crown = reconstruct_cloud(cloud, &params).map_err(|e| in_context(e, &a.common.input))?;
     check_validity(&crown, &a.common.input)?;
 
@@ -91,13 +96,39 @@ fn outputs(a: &ReconstructArgs) -> Result<Outputs> {
         refuse_input(input, p, "projection")?;
         check_target(p)?;
     }
+    let format = MeshFormat::from_path(&mesh)?;
+    let gltf = matches!(format, MeshFormat::Glb | MeshFormat::Gltf);
+    if !gltf && (a.look.colour.is_some() || a.look.opacity != 1.0) {
+        bail!(UsageError(format!(
+            "--colour and --opacity apply to glTF output (.glb, .gltf), not {}",
+            mesh.display()
+        )));
+    }
+    if let Some(levels) = a.lod {
+        for level in lod::files(&mesh, levels as usize) {
+            refuse_input(input, &level, "level of detail")?;
+            check_target(&level)?;
+        }
+    }
+    let local = a.method.method == MethodArg::Local || a.lod.is_some();
+    let look = Look {
+        colour: a.look.colour.unwrap_or(if local {
+            Colouring::Alpha
+        } else {
+            Colouring::default()
+        }),
+        opacity: a.look.opacity,
+    };
     Ok(Outputs {
         mesh,
         report: a.report.clone(),
         boundary_points: a.boundary_points.clone(),
         projection: a.projection.clone(),
         outliers: a.selection.outliers_out.clone(),
-        options: WriteOptions::ascii(a.ascii),
+        options: WriteOptions {
+            look,
+            ..WriteOptions::ascii(a.ascii)
+        },
     })
 }
 
@@ -205,7 +236,7 @@ pub(super) fn selection(a: &SelectionArgs) -> Selection {
 }
 
 /// The projection's GeoJSON and the outliers' points, where asked for.
-fn write_selection_outputs(crown: &Crown, outputs: &Outputs, quiet: bool) -> Result<()> {
+pub(super) fn write_selection_outputs(crown: &Crown, outputs: &Outputs, quiet: bool) -> Result<()> {
     if let (Some(p), Some(projection)) = (&outputs.projection, crown.projection()) {
         note(quiet, &format!("writing {}", p.display()));
         let mut properties = geojson::JsonObject::new();
@@ -240,7 +271,7 @@ fn write_selection_outputs(crown: &Crown, outputs: &Outputs, quiet: bool) -> Res
 
 /// A fixed alpha may give an invalid boundary: written, with a warning. The local method's
 /// repair ends at the convex hull at worst, which is valid: an invalid one is a bug.
-fn check_validity(crown: &Crown, input: &Path) -> Result<()> {
+pub(super) fn check_validity(crown: &Crown, input: &Path) -> Result<()> {
     if crown.is_valid() {
         return Ok(());
     }
@@ -310,7 +341,7 @@ fn summary(crown: &Crown, total_s: f64, output: &Path) -> String {
 }
 
 /// What the point selection left out, where it left anything out.
-fn left_out(crown: &Crown) -> String {
+pub(super) fn left_out(crown: &Crown) -> String {
     let s = crown.selection();
     if s.points_used == s.points_in {
         return String::new();

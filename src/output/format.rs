@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use super::error::WriteError;
+use super::gltf::Look;
 
 /// A mesh file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -14,10 +15,15 @@ pub enum MeshFormat {
     Obj,
     /// Object File Format (`.off`).
     Off,
+    /// Binary glTF 2.0 (`.glb`): one file, `float` positions relative to the node's translation,
+    /// normals, a material; per-face colours and alphas where coloured by value.
+    Glb,
+    /// glTF 2.0 as JSON (`.gltf`) with its buffer in a `.bin` beside it.
+    Gltf,
 }
 
 /// The mesh extensions, as listed in [`WriteError::UnsupportedFormat`].
-const MESH_EXTENSIONS: &str = ".ply, .obj, .off";
+const MESH_EXTENSIONS: &str = ".ply, .obj, .off, .glb, .gltf";
 
 impl MeshFormat {
     /// The format named by the extension of `path`, compared case-insensitively.
@@ -29,6 +35,8 @@ impl MeshFormat {
             Some(e) if e.eq_ignore_ascii_case("ply") => Ok(MeshFormat::Ply),
             Some(e) if e.eq_ignore_ascii_case("obj") => Ok(MeshFormat::Obj),
             Some(e) if e.eq_ignore_ascii_case("off") => Ok(MeshFormat::Off),
+            Some(e) if e.eq_ignore_ascii_case("glb") => Ok(MeshFormat::Glb),
+            Some(e) if e.eq_ignore_ascii_case("gltf") => Ok(MeshFormat::Gltf),
             _ => Err(unsupported(path, MESH_EXTENSIONS)),
         }
     }
@@ -39,6 +47,8 @@ impl MeshFormat {
             MeshFormat::Ply => "ply",
             MeshFormat::Obj => "obj",
             MeshFormat::Off => "off",
+            MeshFormat::Glb => "glb",
+            MeshFormat::Gltf => "gltf",
         }
     }
 }
@@ -79,7 +89,7 @@ impl PointFormat {
 }
 
 /// Options for the writers.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct WriteOptions {
     /// Write PLY as ASCII instead of binary little-endian. Ignored by the text-only formats.
     pub ascii: bool,
@@ -87,6 +97,8 @@ pub struct WriteOptions {
     /// half-written for any reader, nor after the program is killed, but not guaranteed to
     /// survive a crash of the machine. For runs that write many small files (the forest's trees).
     pub no_sync: bool,
+    /// The colour and opacity of the formats that carry a look (glTF).
+    pub look: Look,
 }
 
 impl WriteOptions {
@@ -123,6 +135,8 @@ mod tests {
             ("c.Obj", MeshFormat::Obj),
             ("d.off", MeshFormat::Off),
             ("e.tar.OFF", MeshFormat::Off),
+            ("f.glb", MeshFormat::Glb),
+            ("g.GLTF", MeshFormat::Gltf),
         ] {
             assert_eq!(MeshFormat::from_path(Path::new(name)).expect(name), want);
             assert!(name.to_ascii_lowercase().ends_with(want.extension()));

@@ -10,6 +10,7 @@ use super::encode::{
 };
 use super::error::WriteError;
 use super::format::{MeshFormat, WriteOptions};
+use super::gltf::{encode_glb, write_gltf};
 use crate::boundary::Mesh;
 
 /// Writes `mesh` to `path` atomically, in the format its extension names ([`MeshFormat::from_path`]).
@@ -27,12 +28,12 @@ pub fn write_mesh(path: &Path, mesh: &Mesh, opts: &WriteOptions) -> Result<(), W
     let format = MeshFormat::from_path(path)?;
     check_target(path)?;
     check_mesh(path, mesh, format)?;
-    let ascii = opts.ascii;
-    write_atomically_with(path, !opts.no_sync, |w| match format {
-        MeshFormat::Ply => encode_ply(w, mesh, ascii),
-        MeshFormat::Obj => encode_obj(w, mesh),
-        MeshFormat::Off => encode_off(w, mesh),
-    })
+    let sync = !opts.no_sync;
+    if format == MeshFormat::Gltf {
+        // Two files: the document and its buffer.
+        return write_gltf(path, mesh, opts.look, sync);
+    }
+    write_atomically_with(path, sync, |w| encode(w, mesh, format, opts, path))
 }
 
 /// Encodes `mesh` in `format` into any writer, without the file handling of [`write_mesh`] (for
@@ -49,16 +50,28 @@ pub fn encode_mesh(
     name: &Path,
 ) -> Result<(), WriteError> {
     check_mesh(name, mesh, format)?;
-    let result = match format {
-        MeshFormat::Ply => encode_ply(w, mesh, opts.ascii),
-        MeshFormat::Obj => encode_obj(w, mesh),
-        MeshFormat::Off => encode_off(w, mesh),
-    };
-    result.map_err(|source| WriteError::Write {
+    encode(w, mesh, format, opts, name).map_err(|source| WriteError::Write {
         path: name.to_path_buf(),
         temp: name.to_path_buf(),
         source,
     })
+}
+
+/// `mesh` in `format` (glTF in its one-stream, binary form), named `name` where the format keeps
+/// a name.
+fn encode(
+    w: &mut dyn Write,
+    mesh: &Mesh,
+    format: MeshFormat,
+    opts: &WriteOptions,
+    name: &Path,
+) -> io::Result<()> {
+    match format {
+        MeshFormat::Ply => encode_ply(w, mesh, opts.ascii),
+        MeshFormat::Obj => encode_obj(w, mesh),
+        MeshFormat::Off => encode_off(w, mesh),
+        MeshFormat::Glb | MeshFormat::Gltf => encode_glb(w, mesh, opts.look, name),
+    }
 }
 
 /// Refuses a mesh the file would misrepresent.

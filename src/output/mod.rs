@@ -1,4 +1,4 @@
-//! Writing results: triangle meshes (PLY, OBJ, OFF), point clouds (xyz, CSV, PLY). The JSON
+//! Writing results: triangle meshes (PLY, OBJ, OFF, glTF), point clouds (xyz, CSV, PLY). The JSON
 //! report is [`crate::report`]'s.
 //!
 //! Every file is written atomically through [`write_atomically`]: into a temporary file beside the
@@ -12,9 +12,11 @@
 //! allocation per vertex or face.
 
 mod atomic;
+pub(crate) mod colour;
 mod encode;
 mod error;
 mod format;
+mod gltf;
 mod mesh;
 mod points;
 mod read;
@@ -23,8 +25,10 @@ pub use crate::boundary::Mesh;
 pub use atomic::{
     check_target, remove_temp_files_then, same_file, write_atomically, write_atomically_with,
 };
+pub use colour::{Colouring, ColouringParseError};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
+pub use gltf::{gltf_buffer_path, write_gltf, GltfScene, Look};
 pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
 pub use read::{decode_mesh, read_mesh, MeshReadError};

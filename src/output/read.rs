@@ -149,6 +149,9 @@ pub fn decode_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<Mesh
         MeshFormat::Ply => ply::decode(bytes),
         MeshFormat::Obj => decode_obj(bytes),
         MeshFormat::Off => decode_off(bytes),
+        MeshFormat::Glb | MeshFormat::Gltf => Err(Fail::File(
+            "glTF is written, not read: read the crown's .ply, .obj or .off".to_owned(),
+        )),
     }
     .and_then(|mesh| check_indices(&mesh).map(|()| mesh));
     mesh.map_err(|fail| fail.at(name))
