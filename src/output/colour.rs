@@ -210,6 +210,7 @@ mod tests {
     #[test]
     fn face_values_skip_what_has_no_value() {
         let mut mesh = crate::output::mesh::tests::octahedron();
+        mesh.face_alpha = None;
         assert!(FaceValues::of(&mesh, Colouring::Alpha).is_none());
         let heights = FaceValues::of(&mesh, Colouring::Height).expect("heights");
         assert_eq!(heights.values.len(), mesh.faces.len());
