@@ -1,6 +1,8 @@
 //! glTF 2.0 output: every file the tests write passes the Khronos glTF-Validator with zero errors
 //! (the npm package `gltf-validator`, installed by scripts/test into target/npm), and reloads
-//! through an independent reader (the `gltf` crate) to the PLY's coordinates within 1 mm.
+//! through an independent reader (the `gltf` crate) to the PLY's coordinates within 1 mm. Levels
+//! of detail: each a closed, outward 2-manifold free of self-intersections enclosing every point,
+//! volumes non-increasing from coarse to tight.
 #![cfg(all(feature = "cgal", feature = "cli"))]
 
 mod common;
@@ -368,6 +370,9 @@ fn levels_of_detail_are_valid_crowns_shrinking_from_coarse_to_tight() {
             let check = common::mesh_check::check_mesh(&mesh.vertices, &mesh.faces);
             assert!(check.is_closed_oriented_manifold(), "{what}: {check:?}");
             assert!((check.signed_volume - crown.volume()).abs() < 1e-6 * crown.volume());
+            let hits =
+                common::self_intersection::find_self_intersections(&mesh.vertices, &mesh.faces, 5);
+            assert!(hits.is_empty(), "{what}: self-intersecting faces {hits:?}");
             // Every point is a vertex or inside: the winding number of a sample of them.
             let on: std::collections::HashSet<[u64; 3]> = mesh
                 .vertices
