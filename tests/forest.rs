@@ -572,3 +572,38 @@ fn thousands_of_trees_on_two_threads_and_a_one_point_tree_file() {
     assert_eq!((r[0][0].as_str(), r[0][1].as_str()), ("a", "failed"));
     assert_eq!((r[1][0].as_str(), r[1][1].as_str()), ("b", "ok"));
 }
+
+#[test]
+fn files_are_read_side_by_side_and_the_first_bad_one_is_named_whatever_the_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = small_plot(dir.path());
+    let bad = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        fs::write(&p, text).unwrap();
+        p
+    };
+    let first = bad("b_first.csv", "x,y,z,tree_id\n1,2,oops,1\n");
+    let second = bad("a_second.csv", "x,y,z,tree_id\n1,2,3\n4,5\n");
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("run{threads}"));
+        let o = forest(&[
+            s(&good),
+            s(&first),
+            s(&second),
+            "-o",
+            s(&out),
+            "--threads",
+            threads,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "threads {threads}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            stderr.contains("b_first.csv"),
+            "threads {threads}: {stderr}"
+        );
+        assert!(
+            !stderr.contains("a_second.csv"),
+            "threads {threads}: {stderr}"
+        );
+    }
+}

@@ -129,13 +129,26 @@ pub enum ForestError {
 /// # Errors
 /// [`ForestError`], naming the file.
 pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, ForestError> {
+    // The files are read side by side; the first error in input order is the one reported, so
+    // it does not depend on the thread count.
+    type Read = Result<(Cloud, Result<TreeIds, IdError>), ReadError>;
+    let read: Vec<Read> = inputs
+        .par_iter()
+        .map(|path| {
+            let cloud = read_points_any_shape(path)?;
+            Ok((cloud, read_tree_ids(path, tree_id)))
+        })
+        .collect();
     let mut clouds = Vec::with_capacity(inputs.len());
-    for path in inputs {
-        clouds.push(read_points_any_shape(path)?);
+    let mut read_ids = Vec::with_capacity(inputs.len());
+    for r in read {
+        let (cloud, ids) = r?;
+        clouds.push(cloud);
+        read_ids.push(ids);
     }
     let mut ids: Vec<Option<TreeIds>> = Vec::with_capacity(inputs.len());
-    for (path, cloud) in inputs.iter().zip(&clouds) {
-        match read_tree_ids(path, tree_id) {
+    for ((path, cloud), read) in inputs.iter().zip(&clouds).zip(read_ids) {
+        match read {
             Ok(t) if t.values.len() == cloud.points.len() => ids.push(Some(t)),
             Ok(t) => {
                 return Err(ReadError::LasCountMismatch {
