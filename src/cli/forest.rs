@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crownshape::forest::table::{file_stem, write_csv, write_geojson, write_json, Row};
 use crownshape::forest::{gather, grow, Forest, Grown};
-use crownshape::output::{Colouring, GltfScene, Look};
+use crownshape::output::{Colouring, GltfNode, GltfScene, Look};
 use crownshape::render::{forest_preview, PreviewTree};
 use crownshape::{DVec3, Method, Params, WriteOptions};
 
@@ -75,8 +75,10 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let new_rows = grow(forest, &params, |grown: Grown| {
         let mut row = Row::of(&grown);
         if let (Some(scene), Ok(crown)) = (&scene, &grown.crown) {
+            // Encoded on this tree's thread; only the push holds the lock.
+            let node = GltfNode::new(look, &grown.id.label, &[crown.mesh()]);
             if let Ok(mut scene) = scene.lock() {
-                scene.add(grown.id.clone(), &grown.id.label, &[crown.mesh()]);
+                scene.push(grown.id.clone(), node);
             }
         }
         if let Err(e) = write_tree(&trees_dir, &grown, &row, extension, look) {

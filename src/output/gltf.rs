@@ -56,19 +56,50 @@ struct Encoded {
     max: [f32; 3],
 }
 
-/// A node of the scene: a name, the translation its positions are relative to, and its levels
-/// from the finest (`None`: a mesh without faces).
-struct Node {
+/// A node of the scene, encoded: a name, the translation its positions are relative to, and its
+/// levels from the finest (`None`: a mesh without faces).
+pub struct GltfNode {
     name: String,
     translation: [f32; 3],
     levels: Vec<Option<Encoded>>,
+}
+
+impl GltfNode {
+    /// Encodes `levels` of detail (the finest first, whose centre all share) looking like
+    /// `look`, as node `name`.
+    ///
+    /// # Panics
+    /// If `levels` is empty.
+    pub fn new(look: Look, name: &str, levels: &[&Mesh]) -> GltfNode {
+        assert!(!levels.is_empty(), "a glTF node needs at least one mesh");
+        let centre = float_centre(levels[0]);
+        // One ramp over every level of the node, so a face of a given alpha or height has the
+        // same colour at every level.
+        let mut values: Vec<Option<FaceValues>> = levels
+            .iter()
+            .map(|m| FaceValues::of(m, look.colour))
+            .collect();
+        let range = finite_range(values.iter().flatten().flat_map(|v| [v.range.0, v.range.1]));
+        for v in values.iter_mut().flatten() {
+            v.range = range.unwrap_or(v.range);
+        }
+        GltfNode {
+            name: name.to_owned(),
+            translation: centre.as_vec3().to_array(),
+            levels: levels
+                .iter()
+                .zip(values)
+                .map(|(m, v)| encode(m, centre, v))
+                .collect(),
+        }
+    }
 }
 
 /// A glTF scene being assembled: nodes added in any order, written sorted by their key, so the
 /// file does not depend on the order trees finish in.
 pub struct GltfScene<K: Ord> {
     look: Look,
-    nodes: Vec<(K, Node)>,
+    nodes: Vec<(K, GltfNode)>,
 }
 
 impl<K: Ord> GltfScene<K> {
@@ -86,27 +117,12 @@ impl<K: Ord> GltfScene<K> {
     /// # Panics
     /// If `levels` is empty.
     pub fn add(&mut self, key: K, name: &str, levels: &[&Mesh]) {
-        assert!(!levels.is_empty(), "a glTF node needs at least one mesh");
-        let centre = float_centre(levels[0]);
-        // One ramp over every level of the node, so a face of a given alpha or height has the
-        // same colour at every level.
-        let mut values: Vec<Option<FaceValues>> = levels
-            .iter()
-            .map(|m| FaceValues::of(m, self.look.colour))
-            .collect();
-        let range = finite_range(values.iter().flatten().flat_map(|v| [v.range.0, v.range.1]));
-        for v in values.iter_mut().flatten() {
-            v.range = range.unwrap_or(v.range);
-        }
-        let node = Node {
-            name: name.to_owned(),
-            translation: centre.as_vec3().to_array(),
-            levels: levels
-                .iter()
-                .zip(values)
-                .map(|(m, v)| encode(m, centre, v))
-                .collect(),
-        };
+        let node = GltfNode::new(self.look, name, levels);
+        self.push(key, node);
+    }
+
+    /// Adds a node encoded elsewhere ([`GltfNode::new`], e.g. on the thread that made the mesh).
+    pub fn push(&mut self, key: K, node: GltfNode) {
         self.nodes.push((key, node));
     }
 

@@ -28,7 +28,7 @@ pub use atomic::{
 pub use colour::{Colouring, ColouringParseError};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
-pub use gltf::{gltf_buffer_path, write_gltf, GltfScene, Look};
+pub use gltf::{gltf_buffer_path, write_gltf, GltfNode, GltfScene, Look};
 pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
 pub use read::{decode_mesh, read_mesh, MeshReadError};
