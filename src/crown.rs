@@ -421,6 +421,7 @@ impl Points<'_> {
 
 fn run(input: Input<'_>, held_bytes: u64, params: &Params) -> Result<Crown, Error> {
     params.validate()?;
+    params.check_cancel()?;
     let n = input.points.as_slice().len() as u64;
     params.limits.check(n, held_bytes, params.backend)?;
     let threads = params.threads;
@@ -518,6 +519,7 @@ fn build(points: Points<'_>, selection: &Selected, params: &Params) -> Result<Cr
     };
     // The recentred copy is all the rest needs.
     drop(points);
+    params.check_cancel()?;
     let start = Instant::now();
     let (extracted, outcome) = match params.method {
         Method::Global { search, criterion } => global(&prepared, params, search, criterion)?,
@@ -527,6 +529,7 @@ fn build(points: Points<'_>, selection: &Selected, params: &Params) -> Result<Cr
         } => local(&prepared, params, options, compare_global),
     };
     let search_s = start.elapsed().as_secs_f64();
+    params.check_cancel()?;
     let start = Instant::now();
     let interval = params.report.then(|| prepared.interval());
     let interval_s = start.elapsed().as_secs_f64();

@@ -41,6 +41,9 @@ pub enum Error {
     /// The point selection left too few points for a crown.
     #[error(transparent)]
     Selection(Box<SelectionError>),
+    /// [`crate::Params::cancel`] was raised before the crown was done.
+    #[error("cancelled before the crown was done")]
+    Cancelled,
 }
 
 impl From<SelectionError> for Error {
@@ -78,7 +81,7 @@ impl Error {
         match self {
             Error::Read(_) | Error::Write(_) | Error::Params(_) | Error::Selection(_) => true,
             Error::Triangulation(t) => t.is_bad_input(),
-            Error::Limit(_) | Error::NoValidAlpha(_) => false,
+            Error::Limit(_) | Error::NoValidAlpha(_) | Error::Cancelled => false,
         }
     }
 }

@@ -124,7 +124,7 @@ pub use limits::Limits;
 pub use manifold::{Defect, ManifoldCounts, ManifoldReport};
 pub use metrics::{Metrics, Projection};
 pub use output::{read_mesh, MeshFormat, MeshReadError, WriteOptions};
-pub use params::{Method, Params, ParamsError, Progress, ProgressFn, Stage};
+pub use params::{Cancel, Method, Params, ParamsError, Progress, ProgressFn, Stage};
 pub use pipeline::Search;
 pub use points::{Cloud, Format};
 pub use report::{LocalReport, Report, SearchReport};

@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::alpha_search::{Alpha0, Criterion, LocalOptions};
@@ -100,6 +101,40 @@ impl Stage {
 /// A progress callback; it is called from the thread that runs [`crate::reconstruct`].
 pub type ProgressFn = Arc<dyn Fn(Progress) + Send + Sync>;
 
+/// A flag another thread raises to stop a reconstruction (a notebook's Ctrl-C, a service's
+/// deadline). Clones share the flag. The reconstruction looks at it before it starts and between
+/// its stages (after the triangulation, after the search) and then fails with
+/// [`crate::Error::Cancelled`]; a stage already running runs to its end, so the wait is at most
+/// the longest stage. A forest's trees not yet started fail the same way.
+///
+/// ```
+/// use crownshape::{Cancel, Params};
+/// let cancel = Cancel::default();
+/// let params = Params { cancel: cancel.clone(), ..Params::default() };
+/// cancel.cancel(); // from any thread
+/// let cube: Vec<crownshape::DVec3> = (0..8)
+///     .map(|i| crownshape::DVec3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64))
+///     .collect();
+/// assert!(matches!(
+///     crownshape::reconstruct(&cube, &params),
+///     Err(crownshape::Error::Cancelled)
+/// ));
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Cancel(Arc<AtomicBool>);
+
+impl Cancel {
+    /// Raise the flag: every reconstruction holding it stops at its next check.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the flag is raised.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
 /// Everything a reconstruction can be told. `Params::default()` is the command line's default:
 /// the CGAL backend (the pure-Rust one in a build without CGAL), the global method with the
 /// exact search, all cores, the point limit of 32-bit cell ids and no memory limit.
@@ -139,6 +174,9 @@ pub struct Params {
     pub metrics: bool,
     /// Called as the stages begin, progress and end.
     pub progress: Option<ProgressFn>,
+    /// Raised to stop the reconstruction between stages ([`Cancel`]); the default flag is
+    /// held by no one else, so it never rises.
+    pub cancel: Cancel,
 }
 
 impl Default for Params {
@@ -156,6 +194,7 @@ impl Default for Params {
             selection: Selection::default(),
             metrics: true,
             progress: None,
+            cancel: Cancel::default(),
         }
     }
 }
@@ -171,6 +210,7 @@ impl fmt::Debug for Params {
             .field("selection", &self.selection)
             .field("metrics", &self.metrics)
             .field("progress", &self.progress.as_ref().map(|_| "Fn(Progress)"))
+            .field("cancel", &self.cancel.is_cancelled())
             .finish()
     }
 }
@@ -251,6 +291,15 @@ impl Params {
                 | Alpha0::Coverage(_)
                 | Alpha0::Auto { .. } => Ok(()),
             },
+        }
+    }
+
+    /// [`crate::Error::Cancelled`] once [`Params::cancel`] is raised.
+    pub(crate) fn check_cancel(&self) -> Result<(), crate::Error> {
+        if self.cancel.is_cancelled() {
+            Err(crate::Error::Cancelled)
+        } else {
+            Ok(())
         }
     }
 

@@ -308,3 +308,61 @@ fn the_palms_stray_point_is_named_in_report_and_summary() {
         "{err}"
     );
 }
+
+#[test]
+fn a_raised_cancel_flag_stops_the_run_between_stages() {
+    let cloud = crownshape::read_points(sample()).unwrap();
+    // Raised by the progress callback as the triangulation ends: the search never starts.
+    let cancel = crownshape::Cancel::default();
+    let events = Arc::new(Mutex::new(Vec::new()));
+    let (flag, seen) = (cancel.clone(), events.clone());
+    let params = Params {
+        backend: Backend::Rust,
+        cancel: cancel.clone(),
+        ..Params::default()
+    }
+    .on_progress(move |p| {
+        seen.lock().unwrap().push(p);
+        if matches!(p, Progress::Finished(Stage::Triangulate { .. })) {
+            flag.cancel();
+        }
+    });
+    let result = reconstruct(&cloud.points, &params);
+    assert!(matches!(result, Err(Error::Cancelled)), "{result:?}");
+    assert!(!result.unwrap_err().is_bad_input());
+    let seen = std::mem::take(&mut *events.lock().unwrap());
+    assert!(
+        seen.iter()
+            .any(|p| matches!(p, Progress::Finished(Stage::Triangulate { .. }))),
+        "{seen:?}"
+    );
+    assert!(
+        !seen
+            .iter()
+            .any(|p| matches!(p, Progress::Started(Stage::Search(_)))),
+        "{seen:?}"
+    );
+    // The same parameters with a flag nobody raised give the crown.
+    let fresh = Params {
+        cancel: crownshape::Cancel::default(),
+        ..params.clone()
+    };
+    assert!(reconstruct(&cloud.points, &fresh).unwrap().is_valid());
+    // A forest's trees, once raised: every one fails as cancelled.
+    let forest = crownshape::forest::Forest {
+        trees: vec![crownshape::forest::Tree {
+            id: crownshape::forest::TreeId {
+                label: "1".into(),
+                number: Some(1.0),
+            },
+            points: cloud.points.clone(),
+            classes: None,
+        }],
+        attribute: "test".into(),
+        without_tree: 0,
+        points: cloud.points.len(),
+        crs: None,
+    };
+    let rows = crownshape::forest::grow(forest, &params, |g| g.crown.map(|_| ()));
+    assert!(matches!(rows[..], [Err(Error::Cancelled)]), "{rows:?}");
+}

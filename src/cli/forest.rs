@@ -133,6 +133,7 @@ fn params(a: &ForestArgs) -> Result<Params> {
         selection: selection(&a.selection),
         metrics: true,
         progress: None,
+        cancel: Default::default(),
     };
     params.validate().map_err(|e| UsageError(format!("{e}")))?;
     if a.selection.outliers_out.is_some() {

@@ -175,6 +175,7 @@ fn params(a: &ReconstructArgs) -> Result<Params> {
         // Only the report and the projection show them.
         metrics: a.report.is_some() || a.projection.is_some(),
         progress: None,
+        cancel: Default::default(),
     }
     .on_progress(reporter(a.common.quiet));
     params.validate().map_err(|e| {

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use crate::crown::{reconstruct_cloud, Crown};
 use crate::error::Error;
 use crate::params::Params;
-use crate::points::ids::{read_tree_ids, IdError, TreeIds};
+use crate::points::ids::{is_no_tree, read_tree_ids, IdError, TreeIds};
 use crate::points::{read_points_any_shape, Cloud, Format, ReadError};
 
 /// A tree's id: a number from a plot's id attribute, or a per-tree file's stem.
@@ -106,6 +106,16 @@ pub enum ForestError {
         /// Its attribute.
         attribute: String,
     },
+    /// In-memory points and their ids (or classes) of different lengths ([`from_points`]).
+    #[error("{points} points but {what} {count}: give one per point")]
+    Lengths {
+        /// The points.
+        points: usize,
+        /// `tree ids` or `classes`.
+        what: &'static str,
+        /// How many of those.
+        count: usize,
+    },
     /// Two per-tree files have the same stem.
     #[error("{} and {}: two per-tree files with the same name give the tree id '{id}' twice", .first.display(), .second.display())]
     DuplicateStem {
@@ -177,6 +187,53 @@ pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, Fores
     };
     forest.crs = crs;
     forest.points = points;
+    for tree in &mut forest.trees {
+        canonical_order(tree);
+    }
+    Ok(forest)
+}
+
+/// The trees of points already in memory (a notebook's arrays): point `i` belongs to the tree
+/// `ids[i]`, an id for which [`crate::points::ids::is_no_tree`] holds meaning no tree; pooled and
+/// ordered as [`gather`] pools a plot's, so the crowns are those of `crownshape forest` on a
+/// file with these points and ids. `attribute` names where the ids came from.
+///
+/// # Errors
+/// [`ForestError::Lengths`] when `ids` or `classes` is not one per point.
+pub fn from_points(
+    points: &[DVec3],
+    ids: &[f64],
+    classes: Option<&[u8]>,
+    attribute: &str,
+) -> Result<Forest, ForestError> {
+    let lengths = |what, count| ForestError::Lengths {
+        points: points.len(),
+        what,
+        count,
+    };
+    if ids.len() != points.len() {
+        return Err(lengths("tree ids", ids.len()));
+    }
+    if let Some(c) = classes.filter(|c| c.len() != points.len()) {
+        return Err(lengths("classes", c.len()));
+    }
+    let cloud = Cloud {
+        source: PathBuf::from("points"),
+        points: points.to_vec(),
+        classes: classes.map(<[u8]>::to_vec),
+        format: Format::Text,
+        held_bytes: 0,
+    };
+    let values = ids
+        .iter()
+        .map(|&v| if is_no_tree(v) { f64::NAN } else { v })
+        .collect();
+    let ids = TreeIds {
+        attribute: attribute.to_string(),
+        values,
+    };
+    let mut forest = pooled(vec![cloud], vec![ids], attribute.to_string());
+    forest.points = points.len();
     for tree in &mut forest.trees {
         canonical_order(tree);
     }
@@ -381,4 +438,49 @@ where
     out.extend(big.into_iter().map(|t| one(t, params.threads)));
     out.sort_by_key(|(k, _)| *k);
     out.into_iter().map(|(_, r)| r).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn from_points_pools_by_id_in_canonical_order_and_counts_the_treeless() {
+        let p = |x: f64| DVec3::new(x, 0.0, 0.0);
+        let points = [p(3.0), p(1.0), p(2.0), p(0.5), p(9.0), p(8.0)];
+        // -0.0 and 0.0 are one tree; NaN, infinite and lidR's NA are no tree.
+        let ids = [0.0, 7.0, -0.0, f64::NAN, f64::INFINITY, 1.7e308];
+        let forest = from_points(&points, &ids, None, "treeID").unwrap();
+        assert_eq!(forest.points, 6);
+        assert_eq!(forest.without_tree, 3);
+        assert_eq!(forest.attribute, "treeID");
+        let labels: Vec<&str> = forest.trees.iter().map(|t| t.id.label.as_str()).collect();
+        assert_eq!(labels, ["0", "7"]);
+        assert_eq!(forest.trees[0].points, [p(2.0), p(3.0)]);
+        // The same points in another order give the same forest.
+        let (rp, ri): (Vec<DVec3>, Vec<f64>) = points.iter().zip(ids).rev().unzip();
+        assert_eq!(from_points(&rp, &ri, None, "treeID").unwrap(), forest);
+        let classes = [2u8, 5, 5, 1, 1, 1];
+        let with = from_points(&points, &ids, Some(&classes), "treeID").unwrap();
+        assert_eq!(with.trees[0].classes.as_deref(), Some(&[5u8, 2][..]));
+    }
+
+    #[test]
+    fn from_points_refuses_ids_or_classes_not_one_per_point() {
+        let points = [DVec3::ZERO; 3];
+        let e = from_points(&points, &[1.0; 2], None, "id").unwrap_err();
+        assert_eq!(e.to_string(), "3 points but tree ids 2: give one per point");
+        let e = from_points(&points, &[1.0; 3], Some(&[0; 4]), "id").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ForestError::Lengths {
+                    what: "classes",
+                    count: 4,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
 }

@@ -123,6 +123,35 @@ pub fn read_points_any_shape(path: &Path) -> Result<Cloud, ReadError> {
     read_checked(path, false)
 }
 
+/// The readers' checks on points from elsewhere (a caller's array): not empty, every coordinate
+/// finite and in range, and with `whole`, four distinct points spanning 3D, as [`read_points`]
+/// checks a file's. `name` stands for the file in the messages.
+///
+/// # Errors
+///
+/// The [`ReadError`] a reader would give for a file holding these points.
+///
+/// ```
+/// use crownshape::{points::check_points, DVec3};
+/// let name = std::path::Path::new("array");
+/// let mut cube: Vec<DVec3> = (0..8)
+///     .map(|i| DVec3::new((i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64))
+///     .collect();
+/// assert!(check_points(name, &cube, true).is_ok());
+/// assert!(check_points(name, &cube[..3], true).is_err()); // too few for a crown
+/// assert!(check_points(name, &cube[..3], false).is_ok()); // but fine as a forest's points
+/// cube[3].y = f64::NAN;
+/// let e = check_points(name, &cube, false).unwrap_err().to_string();
+/// assert!(e.starts_with("array: ") && e.contains("NaN"), "{e}");
+/// ```
+pub fn check_points(name: &Path, points: &[DVec3], whole: bool) -> Result<(), ReadError> {
+    if whole {
+        validate::validate(name, points)
+    } else {
+        validate::validate_coordinates(name, points)
+    }
+}
+
 fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
     let format = format_of(path)?;
     let metadata = std::fs::metadata(path).map_err(|e| ReadError::io(path, e))?;
