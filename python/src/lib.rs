@@ -1,0 +1,582 @@
+//! `crownshape._crownshape`: the native half of the Python package. It turns numpy arrays and
+//! keyword options into the library's types, runs the library with the GIL released on a
+//! thread of its own (so Ctrl-C reaches the caller, who raises the library's cancel flag), and
+//! turns the library's errors into the package's exceptions. The Python half
+//! (`crownshape/__init__.py`) holds the conversions of array-likes, the dataclasses and the
+//! optional `trimesh`/`open3d` exports.
+#![deny(unsafe_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Duration;
+
+use crownshape::forest::table::{csv_header, file_stem, Row};
+use crownshape::forest::{from_points, grow, Grown};
+use crownshape::points::check_points;
+use crownshape::points::ids::{read_tree_ids, IdError};
+use crownshape::{
+    Alpha0, Backend, Cancel, Criterion, CrownBase, DVec3, Error, LocalOptions, Method, Outliers,
+    Params, Search, Selection, WriteOptions,
+};
+use numpy::ndarray::Array2;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::{
+    PyException, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyRuntimeError, PyValueError,
+};
+use pyo3::prelude::*;
+
+create_exception!(
+    _crownshape,
+    InputError,
+    PyValueError,
+    "The input cannot make a crown: bad points (NaN, infinite, too few, coplanar), a bad \
+     option, an unreadable file. The message is the library's."
+);
+create_exception!(
+    _crownshape,
+    NoValidAlpha,
+    PyException,
+    "The global method's search found no alpha giving a closed 2-manifold crown that encloses \
+     every point (the local method always ends with one)."
+);
+create_exception!(
+    _crownshape,
+    LimitError,
+    PyMemoryError,
+    "The cloud is over a limit: more points than 32-bit cell ids allow, or more memory than \
+     the estimate allows."
+);
+
+/// The library's error as the package's exception, with the library's message.
+fn to_py(e: Error) -> PyErr {
+    let message = e.to_string();
+    match e {
+        Error::NoValidAlpha(_) => NoValidAlpha::new_err(message),
+        Error::Limit(_) => LimitError::new_err(message),
+        Error::Write(_) => PyOSError::new_err(message),
+        Error::Cancelled => PyKeyboardInterrupt::new_err(message),
+        e if e.is_bad_input() => InputError::new_err(message),
+        _ => PyRuntimeError::new_err(message),
+    }
+}
+
+fn input_error(message: impl Into<String>) -> PyErr {
+    InputError::new_err(message.into())
+}
+
+/// Run `work` on a thread of its own with the GIL released, looking for Ctrl-C (the
+/// interpreter's pending signals) every 50 ms; on one, raise `cancel` so the library stops at
+/// its next check, wait for it, and return the signal's exception (KeyboardInterrupt). A panic
+/// in the work is a RuntimeError, never a crash of the interpreter.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    cancel: &Cancel,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    std::thread::scope(|s| {
+        let caller = std::thread::current();
+        let handle = s.spawn(move || {
+            let out = work();
+            caller.unpark();
+            out
+        });
+        let mut interrupted = None;
+        loop {
+            py.detach(|| {
+                if !handle.is_finished() {
+                    std::thread::park_timeout(Duration::from_millis(50));
+                }
+            });
+            if handle.is_finished() {
+                break;
+            }
+            if interrupted.is_none() {
+                if let Err(e) = py.check_signals() {
+                    cancel.cancel();
+                    interrupted = Some(e);
+                }
+            }
+        }
+        let out = handle
+            .join()
+            .map_err(|_| PyRuntimeError::new_err("crownshape: the reconstruction panicked"))?;
+        match interrupted {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
+    })
+}
+
+/// An (N, 3) C-contiguous float64 array as points, borrowed: DVec3 is three f64 (`repr(C)`,
+/// Pod through glam's `bytemuck` feature), so the cast checks length and alignment and copies
+/// nothing.
+fn as_points<'a>(array: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [DVec3]> {
+    let shape = array.shape();
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(input_error(format!(
+            "points must be an (N, 3) array, not of shape {shape:?}"
+        )));
+    }
+    let flat = array.as_slice().map_err(|_| {
+        input_error("points must be C-contiguous (numpy.ascontiguousarray makes them so)")
+    })?;
+    bytemuck::try_cast_slice(flat)
+        .map_err(|e| input_error(format!("points cannot be read as (x, y, z) triples: {e}")))
+}
+
+/// The keyword options shared by `reconstruct` and `forest`, as the library's parameters, with
+/// the command line's rules (an option of the other method is refused).
+#[allow(clippy::too_many_arguments)]
+fn params(
+    method: &str,
+    alpha: Option<f64>,
+    search: &str,
+    alpha0: Option<f64>,
+    backend: &str,
+    crown_base: Option<&Bound<'_, PyAny>>,
+    outliers: bool,
+    threads: usize,
+    limits: (Option<u64>, Option<u64>),
+) -> PyResult<Params> {
+    let backend = match backend {
+        "cgal" => Backend::Cgal,
+        "rust" => Backend::Rust,
+        other => {
+            return Err(input_error(format!(
+                "backend must be 'cgal' or 'rust', not {other:?}"
+            )))
+        }
+    };
+    let method = match method {
+        "global" => {
+            if alpha0.is_some() {
+                return Err(input_error("alpha0 applies to method='local'"));
+            }
+            let search = match (alpha, search) {
+                (Some(alpha), _) => Search::Fixed(alpha),
+                (None, "exact") => Search::Exact,
+                (None, "bisect") => Search::Bisect,
+                (None, other) => {
+                    return Err(input_error(format!(
+                        "search must be 'exact' or 'bisect', not {other:?}"
+                    )))
+                }
+            };
+            Method::Global {
+                search,
+                criterion: Criterion::default(),
+            }
+        }
+        "local" => {
+            if alpha.is_some() {
+                return Err(input_error("alpha applies to method='global'"));
+            }
+            if search != "exact" {
+                return Err(input_error("search applies to method='global'"));
+            }
+            Method::Local {
+                options: LocalOptions {
+                    alpha0: alpha0.map_or(Alpha0::DEFAULT, Alpha0::Given),
+                    ..LocalOptions::default()
+                },
+                // As the command line: the report's comparison with the global crown (the
+                // forest turns it off, as its command does).
+                compare_global: true,
+            }
+        }
+        other => {
+            return Err(input_error(format!(
+                "method must be 'global' or 'local', not {other:?}"
+            )))
+        }
+    };
+    let crown_base = match crown_base {
+        None => CrownBase::None,
+        Some(v) => {
+            if let Ok(s) = v.extract::<String>() {
+                match s.as_str() {
+                    "auto" => CrownBase::Auto,
+                    "none" => CrownBase::None,
+                    _ => {
+                        return Err(input_error(format!(
+                        "crown_base must be 'auto', 'none', a height in metres or None, not {s:?}"
+                    )))
+                    }
+                }
+            } else if let Ok(h) = v.extract::<f64>() {
+                CrownBase::Height(h)
+            } else {
+                return Err(input_error(
+                    "crown_base must be 'auto', 'none', a height in metres or None",
+                ));
+            }
+        }
+    };
+    let mut params = Params {
+        backend,
+        method,
+        threads,
+        report: true,
+        metrics: true,
+        selection: Selection {
+            outliers: outliers.then(Outliers::default),
+            crown_base,
+            ..Selection::default()
+        },
+        ..Params::default()
+    };
+    let (max_points, max_memory) = limits;
+    if let Some(n) = max_points {
+        params.limits.max_points = Some(n);
+    }
+    params.limits.max_memory = max_memory;
+    params.validate().map_err(|e| input_error(e.to_string()))?;
+    Ok(params)
+}
+
+fn vertices_array<'py>(py: Python<'py>, vertices: &[DVec3]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = bytemuck::cast_slice(vertices).to_vec();
+    Array2::from_shape_vec((vertices.len(), 3), flat)
+        .expect("three coordinates per vertex")
+        .into_pyarray(py)
+}
+
+fn faces_array<'py>(py: Python<'py>, faces: &[[u32; 3]]) -> Bound<'py, PyArray2<u32>> {
+    let flat: Vec<u32> = faces.iter().flatten().copied().collect();
+    Array2::from_shape_vec((faces.len(), 3), flat)
+        .expect("three corners per face")
+        .into_pyarray(py)
+}
+
+/// A reconstructed crown (the native object behind `crownshape.Crown`).
+#[pyclass(frozen, module = "crownshape._crownshape")]
+struct NativeCrown {
+    crown: crownshape::Crown,
+}
+
+#[pymethods]
+impl NativeCrown {
+    /// The mesh's vertices, (M, 3) float64, in the input's coordinates (they are input points).
+    fn vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vertices_array(py, &self.crown.mesh().vertices)
+    }
+
+    /// The mesh's triangles, (F, 3) uint32, counter-clockwise seen from outside.
+    fn faces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u32>> {
+        faces_array(py, &self.crown.mesh().faces)
+    }
+
+    /// The input index of every vertex (uint32).
+    fn vertex_points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        self.crown.vertex_points().to_vec().into_pyarray(py)
+    }
+
+    /// The local alpha of every face (local method), else None.
+    fn face_alpha<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.crown.face_alpha().map(|a| a.to_vec().into_pyarray(py))
+    }
+
+    #[getter]
+    fn alpha(&self) -> f64 {
+        self.crown.alpha()
+    }
+
+    #[getter]
+    fn volume(&self) -> f64 {
+        self.crown.volume()
+    }
+
+    #[getter]
+    fn area(&self) -> f64 {
+        self.crown.area()
+    }
+
+    #[getter]
+    fn valid(&self) -> bool {
+        self.crown.is_valid()
+    }
+
+    #[getter]
+    fn genus(&self) -> Option<i64> {
+        self.crown.genus()
+    }
+
+    #[getter]
+    fn components(&self) -> usize {
+        self.crown.components()
+    }
+
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.crown.method()
+    }
+
+    /// The metrics as JSON (the report's `metrics`).
+    fn metrics_json(&self) -> PyResult<Option<String>> {
+        self.crown
+            .metrics()
+            .map(serde_json::to_string)
+            .transpose()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// The report as JSON: the content of `crownshape reconstruct --report`.
+    fn report_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.crown.report())
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// Write the mesh, the format by extension (.ply binary, or ASCII with `ascii`; .obj; .off),
+    /// atomically.
+    #[pyo3(signature = (path, ascii = false))]
+    fn write(&self, py: Python<'_>, path: PathBuf, ascii: bool) -> PyResult<()> {
+        let crown = &self.crown;
+        py.detach(|| crown.write_with(&path, &WriteOptions::ascii(ascii)))
+            .map_err(to_py)
+    }
+}
+
+/// Reconstruct the crown of an (N, 3) C-contiguous float64 array, borrowed.
+#[pyfunction]
+#[pyo3(signature = (points, *, method = "global", alpha = None, search = "exact", alpha0 = None,
+    backend = "cgal", crown_base = None, outliers = false, threads = 0, max_points = None,
+    max_memory = None))]
+#[allow(clippy::too_many_arguments)]
+fn reconstruct(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    method: &str,
+    alpha: Option<f64>,
+    search: &str,
+    alpha0: Option<f64>,
+    backend: &str,
+    crown_base: Option<Bound<'_, PyAny>>,
+    outliers: bool,
+    threads: usize,
+    max_points: Option<u64>,
+    max_memory: Option<u64>,
+) -> PyResult<NativeCrown> {
+    let params = params(
+        method,
+        alpha,
+        search,
+        alpha0,
+        backend,
+        crown_base.as_ref(),
+        outliers,
+        threads,
+        (max_points, max_memory),
+    )?;
+    let points = as_points(&points)?;
+    let crown = interruptible(py, &params.cancel, || {
+        check_points(Path::new("points"), points, true)?;
+        crownshape::reconstruct(points, &params)
+    })?
+    .map_err(to_py)?;
+    Ok(NativeCrown { crown })
+}
+
+/// Read a cloud: (points (N, 3) float64, classes uint8 or None, tree ids float64 or None,
+/// the ids' attribute or None). `with_ids`: look for tree ids (`tree_id` names the attribute);
+/// `whole`: the facade's reader, which refuses a cloud with no 3D shape.
+#[pyfunction]
+#[pyo3(signature = (path, *, with_ids = false, tree_id = None, whole = true))]
+#[allow(clippy::type_complexity)]
+fn read_cloud<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    with_ids: bool,
+    tree_id: Option<String>,
+    whole: bool,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Option<Bound<'py, PyArray1<u8>>>,
+    Option<Bound<'py, PyArray1<f64>>>,
+    Option<String>,
+)> {
+    let read = |path: &Path| -> Result<_, PyErr> {
+        let cloud = if whole {
+            crownshape::read_points(path).map_err(to_py)?
+        } else {
+            crownshape::points::read_points_any_shape(path).map_err(|e| to_py(Error::Read(e)))?
+        };
+        let ids = if with_ids || tree_id.is_some() {
+            match read_tree_ids(path, tree_id.as_deref()) {
+                Ok(ids) => Some(ids),
+                Err(IdError::NoAttribute { .. }) if tree_id.is_none() => None,
+                Err(e) => return Err(input_error(e.to_string())),
+            }
+        } else {
+            None
+        };
+        Ok((cloud, ids))
+    };
+    let (cloud, ids) = py.detach(|| read(&path))?;
+    if let Some(ids) = &ids {
+        if ids.values.len() != cloud.points.len() {
+            return Err(input_error(format!(
+                "{}: {} points but {} tree ids",
+                path.display(),
+                cloud.points.len(),
+                ids.values.len()
+            )));
+        }
+    }
+    let points = vertices_array(py, &cloud.points);
+    let classes = cloud.classes.map(|c| c.into_pyarray(py));
+    let (values, attribute) = match ids {
+        Some(t) => (Some(t.values.into_pyarray(py)), Some(t.attribute)),
+        None => (None, None),
+    };
+    Ok((points, classes, values, attribute))
+}
+
+/// One tree's mesh, kept for the caller.
+type TreeMesh = (String, Vec<DVec3>, Vec<[u32; 3]>);
+
+/// A crown for every tree: (the CSV's header, one JSON object per row in tree-id order, the
+/// meshes kept when `keep_meshes`).
+#[pyfunction]
+#[pyo3(signature = (points, tree_ids, classes = None, *, method = "global", alpha = None,
+    search = "exact", alpha0 = None, backend = "cgal", crown_base = None, outliers = false,
+    threads = 0, max_points = None, max_memory = None, attribute = "tree_id", meshes_dir = None,
+    mesh_format = "ply", keep_meshes = false))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn forest<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'_, f64>,
+    tree_ids: PyReadonlyArray1<'_, f64>,
+    classes: Option<PyReadonlyArray1<'_, u8>>,
+    method: &str,
+    alpha: Option<f64>,
+    search: &str,
+    alpha0: Option<f64>,
+    backend: &str,
+    crown_base: Option<Bound<'_, PyAny>>,
+    outliers: bool,
+    threads: usize,
+    max_points: Option<u64>,
+    max_memory: Option<u64>,
+    attribute: &str,
+    meshes_dir: Option<PathBuf>,
+    mesh_format: &str,
+    keep_meshes: bool,
+) -> PyResult<(
+    String,
+    Vec<String>,
+    Vec<(String, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<u32>>)>,
+)> {
+    let mut params = params(
+        method,
+        alpha,
+        search,
+        alpha0,
+        backend,
+        crown_base.as_ref(),
+        outliers,
+        threads,
+        (max_points, max_memory),
+    )?;
+    // As the forest command: no report, and no global comparison.
+    params.report = false;
+    if let Method::Local { compare_global, .. } = &mut params.method {
+        *compare_global = false;
+    }
+    if !["ply", "obj", "off"].contains(&mesh_format) {
+        return Err(input_error(format!(
+            "mesh_format must be 'ply', 'obj' or 'off', not {mesh_format:?}"
+        )));
+    }
+    let header = csv_header(match params.method {
+        Method::Local { .. } => "alpha0",
+        Method::Global { .. } => "alpha",
+    });
+    let xyz = as_points(&points)?;
+    let ids = tree_ids
+        .as_slice()
+        .map_err(|_| input_error("tree_ids must be a contiguous 1-D array"))?;
+    let classes = match &classes {
+        Some(c) => Some(
+            c.as_slice()
+                .map_err(|_| input_error("classes must be a contiguous 1-D array"))?,
+        ),
+        None => None,
+    };
+    if let Some(dir) = &meshes_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| PyOSError::new_err(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    let kept: Mutex<Vec<TreeMesh>> = Mutex::new(Vec::new());
+    let work = || -> Result<Vec<Row>, PyErr> {
+        check_points(Path::new("points"), xyz, false).map_err(|e| to_py(Error::Read(e)))?;
+        let forest =
+            from_points(xyz, ids, classes, attribute).map_err(|e| input_error(e.to_string()))?;
+        let one = |grown: Grown| {
+            let mut row = Row::of(&grown);
+            if let Ok(crown) = &grown.crown {
+                if let Some(dir) = &meshes_dir {
+                    let path = dir.join(format!("{}.{mesh_format}", file_stem(&grown.id)));
+                    let options = WriteOptions {
+                        no_sync: true,
+                        ..WriteOptions::default()
+                    };
+                    if let Err(e) = crown.write_with(&path, &options) {
+                        row.status = "failed".into();
+                        row.reason = e.to_string();
+                    }
+                }
+                if keep_meshes {
+                    let mesh = crown.mesh();
+                    if let Ok(mut k) = kept.lock() {
+                        k.push((
+                            grown.id.label.clone(),
+                            mesh.vertices.clone(),
+                            mesh.faces.clone(),
+                        ));
+                    }
+                }
+            }
+            row
+        };
+        let rows = if threads == 0 {
+            grow(forest, &params, one)
+        } else {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("no thread pool: {e}")))?;
+            pool.install(|| grow(forest, &params, one))
+        };
+        Ok(rows)
+    };
+    let rows = interruptible(py, &params.cancel, work)??;
+    let rows = rows
+        .iter()
+        .map(|r| serde_json::Value::Object(r.properties()).to_string())
+        .collect();
+    let mut kept = kept.into_inner().unwrap_or_default();
+    kept.sort_by(|a, b| a.0.cmp(&b.0));
+    let meshes = kept
+        .into_iter()
+        .map(|(id, v, f)| (id, vertices_array(py, &v), faces_array(py, &f)))
+        .collect();
+    Ok((header, rows, meshes))
+}
+
+/// The native half of crownshape; use the `crownshape` package.
+#[pymodule]
+fn _crownshape(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("NoValidAlpha", py.get_type::<NoValidAlpha>())?;
+    m.add("LimitError", py.get_type::<LimitError>())?;
+    m.add_class::<NativeCrown>()?;
+    m.add_function(wrap_pyfunction!(reconstruct, m)?)?;
+    m.add_function(wrap_pyfunction!(read_cloud, m)?)?;
+    m.add_function(wrap_pyfunction!(forest, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
