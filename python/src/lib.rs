@@ -6,7 +6,9 @@
 //! optional `trimesh`/`open3d` exports.
 #![deny(unsafe_code)]
 
+use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 use std::time::Duration;
 
@@ -67,30 +69,36 @@ fn input_error(message: impl Into<String>) -> PyErr {
     InputError::new_err(message.into())
 }
 
-/// Run `work` on a thread of its own with the GIL released, looking for Ctrl-C (the
-/// interpreter's pending signals) every 50 ms; on one, raise `cancel` so the library stops at
-/// its next check, wait for it, and return the signal's exception (KeyboardInterrupt). A panic
-/// in the work is a RuntimeError, never a crash of the interpreter.
+/// Run `work` as a job of rayon's global pool while the calling thread waits with the GIL
+/// released, looking for Ctrl-C (the interpreter's pending signals) every 50 ms; on one, raise
+/// `cancel` so the library stops at its next check, wait for it, and return the signal's
+/// exception (KeyboardInterrupt). The pool's threads live on, so their allocator arenas stay
+/// warm from call to call as a Rust caller's thread does (a thread spawned per call cost 50 ms
+/// more per crown on rtls, 13%). A panic in the work is a RuntimeError, never a crash of the
+/// interpreter.
 fn interruptible<T: Send>(
     py: Python<'_>,
     cancel: &Cancel,
     work: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    std::thread::scope(|s| {
-        let caller = std::thread::current();
-        let handle = s.spawn(move || {
-            let out = work();
+    let finished = AtomicBool::new(false);
+    let mut out = None;
+    let mut interrupted = None;
+    let caller = std::thread::current();
+    rayon::in_place_scope(|s| {
+        let (finished, out) = (&finished, &mut out);
+        s.spawn(move |_| {
+            *out = Some(std::panic::catch_unwind(AssertUnwindSafe(work)));
+            finished.store(true, Ordering::Release);
             caller.unpark();
-            out
         });
-        let mut interrupted = None;
         loop {
             py.detach(|| {
-                if !handle.is_finished() {
+                if !finished.load(Ordering::Acquire) {
                     std::thread::park_timeout(Duration::from_millis(50));
                 }
             });
-            if handle.is_finished() {
+            if finished.load(Ordering::Acquire) {
                 break;
             }
             if interrupted.is_none() {
@@ -100,14 +108,14 @@ fn interruptible<T: Send>(
                 }
             }
         }
-        let out = handle
-            .join()
-            .map_err(|_| PyRuntimeError::new_err("crownshape: the reconstruction panicked"))?;
-        match interrupted {
-            Some(e) => Err(e),
-            None => Ok(out),
-        }
-    })
+    });
+    let out = out
+        .and_then(Result::ok)
+        .ok_or_else(|| PyRuntimeError::new_err("crownshape: the reconstruction panicked"))?;
+    match interrupted {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
 }
 
 /// An (N, 3) C-contiguous float64 array as points, borrowed: DVec3 is three f64 (`repr(C)`,
