@@ -2,22 +2,23 @@
 
     python dask_forest.py TILE.laz [TILE.laz ...] -o OUT [--workers 2 | --scheduler ADDRESS]
 
-The graph (dask.delayed):
+The graph (dask.dataframe):
 
-1. one task per tile reads it (crownshape.read_cloud: points, tree ids, LAS classes) and splits
-   its points by tree id into B buckets (a hash of the id), so every tree's points, from
-   whichever tiles hold them, meet in one bucket: the ids are pooled across tiles, as
+1. one task per tile reads it (crownshape.read_cloud: points, tree ids, LAS classes) into a
+   pandas partition of its points with a tree (x, y, z, tree_id, class);
+2. a shuffle on tree_id (on a distributed cluster, Dask's peer-to-peer shuffle: tasks in
+   proportion to the partitions, not their product) brings every tree's points, from whichever
+   tiles hold them, into one of P partitions: the ids are pooled across tiles, as
    ``crownshape forest`` pools them;
-2. one task per bucket takes its part of every tile and runs crownshape.forest on it, one
-   thread (the worker's), writing each tree's mesh to OUT/trees/<tree_id>.ply and returning its
-   rows as a pandas DataFrame;
-3. dask.dataframe.from_delayed makes the per-tree table of the buckets: one row per tree, the
-   columns of crowns.csv. It is written as OUT/crowns.csv in tree-id order.
+3. one task per partition runs crownshape.forest on its points on one thread (the worker's),
+   writing each tree's mesh to OUT/trees/<tree_id>.ply and returning its rows.
 
-On a laptop it starts a LocalCluster of --workers processes. On a cluster, start the
-scheduler and workers there (dask-jobqueue's SLURMCluster, the Dask Kubernetes operator's
-DaskCluster, or `dask scheduler` / `dask worker`) and give its address with --scheduler; nothing
-else changes, as long as the tiles and OUT are on a file system every worker sees.
+The result is a dask.dataframe of one row per tree with the columns of crowns.csv; the script
+writes it as OUT/crowns.csv in tree-id order. On a laptop it starts a LocalCluster of --workers
+processes. On a cluster, start the scheduler and workers there (dask-jobqueue's SLURMCluster,
+the Dask Kubernetes operator's DaskCluster, or `dask scheduler` / `dask worker`) and give its
+address with --scheduler; nothing else changes, as long as the tiles and OUT are on a file
+system every worker sees and crownshape is installed on every worker.
 
 Run it with --timings to print the run's figures as one JSON line (the benchmark reads them).
 """
@@ -29,72 +30,44 @@ import json
 import os
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 import pandas as pd
 
 import crownshape
 
-# A bucket's part of one tile: points (n, 3), tree ids (n,), classes (n,) or None.
-Part = Tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]
+POINT_COLUMNS = {"x": "f8", "y": "f8", "z": "f8", "tree_id": "f8", "cls": "i2"}
 
 
-def bucket_of(ids: np.ndarray, buckets: int) -> np.ndarray:
-    """The bucket of every id: a mix of the id's bits (0.0 and -0.0 alike), modulo B."""
-    bits = (ids + 0.0).view(np.uint64)
-    mixed = (bits ^ (bits >> np.uint64(31))) * np.uint64(0x9E3779B97F4A7C15)
-    return ((mixed >> np.uint64(32)) % np.uint64(buckets)).astype(np.int64)
-
-
-def split(points: np.ndarray, ids: np.ndarray, classes: Optional[np.ndarray], buckets: int):
-    """One tile's points with a tree, split into `buckets` parts by tree id; and its points
-    without a tree (NaN ids: read_cloud gives NaN for every "no tree" value)."""
-    has_tree = ~np.isnan(ids)
-    points, ids = points[has_tree], ids[has_tree]
-    classes = None if classes is None else classes[has_tree]
-    b = bucket_of(ids, buckets)
-    order = np.argsort(b, kind="stable")
-    bounds = np.searchsorted(b[order], np.arange(buckets + 1))
-    parts: List[Part] = []
-    for k in range(buckets):
-        take = order[bounds[k] : bounds[k + 1]]
-        parts.append((points[take], ids[take], None if classes is None else classes[take]))
-    return parts, int((~has_tree).sum())
-
-
-def read_and_split(tile: str, buckets: int, tree_id: Optional[str]):
-    """Task 1: read a tile and split it. Returns (parts, points, points without a tree,
-    seconds)."""
-    start = time.perf_counter()
+def read_tile(tile: str, tree_id: Optional[str]) -> pd.DataFrame:
+    """Task 1: a tile's points with a tree (read_cloud gives NaN for every "no tree" id), one row
+    each; `cls` is the LAS class, -1 where the file has none."""
     cloud = crownshape.read_cloud(tile, tree_id=tree_id)
     if cloud.tree_ids is None:
         raise crownshape.InputError(f"{tile}: no tree ids (name the attribute with --tree-id)")
-    parts, without = split(cloud.points, cloud.tree_ids, cloud.classes, buckets)
-    return parts, len(cloud.points), without, time.perf_counter() - start
-
-
-def grow_bucket(
-    bucket: int, parts: Sequence[Part], trees_dir: Optional[str], options: Dict
-) -> pd.DataFrame:
-    """Task 2: the crowns of one bucket's trees, from its parts of every tile; the rows carry
-    the bucket and the task's seconds."""
-    start = time.perf_counter()
-    points = np.concatenate([p[0] for p in parts]) if parts else np.zeros((0, 3))
-    ids = np.concatenate([p[1] for p in parts]) if parts else np.zeros(0)
-    # As the forest command: the classes only where every input has them.
-    classes = None
-    if parts and all(p[2] is not None for p in parts):
-        classes = np.concatenate([p[2] for p in parts])
-    if len(points) == 0:
-        frame = pd.DataFrame(empty_columns(options))
-    else:
-        frame = pd.DataFrame(
-            crownshape.forest(points, ids, classes=classes, meshes=trees_dir, threads=1, **options)
-        )
-    frame["bucket"] = bucket
-    frame["task_seconds"] = time.perf_counter() - start
+    keep = ~np.isnan(cloud.tree_ids)
+    p = cloud.points[keep]
+    classes = cloud.classes[keep].astype("i2") if cloud.classes is not None else np.full(len(p), -1, "i2")
+    # 0.0 and -0.0 are one tree, as for the forest command.
+    frame = pd.DataFrame(
+        {"x": p[:, 0], "y": p[:, 1], "z": p[:, 2], "tree_id": cloud.tree_ids[keep] + 0.0, "cls": classes}
+    )
     return frame
+
+
+def grow(part: pd.DataFrame, trees_dir: Optional[str], options: Dict) -> pd.DataFrame:
+    """Task 3: the crowns of one partition's trees (every point of each is here), as rows."""
+    if len(part) == 0:
+        return pd.DataFrame(empty_columns(options))
+    points = np.ascontiguousarray(part[["x", "y", "z"]].to_numpy(dtype=np.float64))
+    cls = part["cls"].to_numpy()
+    # As the forest command: the classes only where every input has them.
+    classes = None if (cls < 0).any() else cls.astype(np.uint8)
+    columns = crownshape.forest(
+        points, part["tree_id"].to_numpy(dtype=np.float64), classes=classes, meshes=trees_dir, threads=1, **options
+    )
+    return pd.DataFrame(columns)
 
 
 def empty_columns(options: Dict) -> Dict[str, list]:
@@ -107,13 +80,12 @@ def tree_table(
     tiles: Sequence[str],
     out: Optional[str],
     *,
-    buckets: int,
+    partitions: int,
     tree_id: Optional[str] = None,
     options: Optional[Dict] = None,
 ):
-    """The graph: a dask.dataframe of one row per tree (crowns.csv's columns, plus its bucket
-    and the bucket task's seconds), and the delayed per-tile statistics (points, points without a tree, read
-    seconds). Nothing runs until they are computed."""
+    """The graph: a dask.dataframe of one row per tree (crowns.csv's columns), from `partitions`
+    groups of trees. Nothing runs until it is computed."""
     import dask
     import dask.dataframe as dd
 
@@ -122,26 +94,29 @@ def tree_table(
     if out is not None:
         trees_dir = os.path.join(out, "trees")
         os.makedirs(trees_dir, exist_ok=True)
-    read = dask.delayed(read_and_split, nout=4, pure=True)
-    per_tile = [read(str(t), buckets, tree_id, dask_key_name=f"read-{i}") for i, t in enumerate(tiles)]
-    grow = dask.delayed(grow_bucket, pure=True)
-    frames = [
-        grow(k, [tile[0][k] for tile in per_tile], trees_dir, options, dask_key_name=f"grow-{k}")
-        for k in range(buckets)
-    ]
-    meta = pd.DataFrame(empty_columns(options)).assign(
-        bucket=pd.Series(dtype=int), task_seconds=pd.Series(dtype=float)
-    )
-    table = dd.from_delayed(frames, meta=meta, verify_meta=False)
-    stats = [dask.delayed(tuple)([t[1], t[2], t[3]]) for t in per_tile]
-    return table, stats
+    read = dask.delayed(read_tile, pure=True)
+    meta_points = pd.DataFrame({k: pd.Series(dtype=v) for k, v in POINT_COLUMNS.items()})
+    points = dd.from_delayed([read(str(t), tree_id) for t in tiles], meta=meta_points, verify_meta=False)
+    pooled = points.shuffle(on="tree_id", npartitions=partitions)
+    meta = pd.DataFrame(empty_columns(options))
+    return pooled.map_partitions(grow, trees_dir, options, meta=meta, align_dataframes=False)
 
 
-def compute(client, table, stats):
-    """Run the graph on the client's cluster: (the table as pandas, the tiles' statistics).
-    The two share the read tasks (same keys), which run once."""
-    frame, tiles = client.compute(table), client.compute(stats)
-    return frame.result(), client.gather(tiles)
+def compute(client, table):
+    """Run the graph on the client's cluster: (the table as pandas, the workers' compute
+    seconds summed by kind of task: read_tile, the shuffle's, grow)."""
+    from dask.distributed import get_task_stream
+    from dask.utils import key_split
+
+    with get_task_stream(client) as stream:
+        frame = client.compute(table).result()
+    busy: Dict[str, float] = {}
+    for task in stream.data:
+        kind = key_split(task["key"])
+        for step in task["startstops"]:
+            if step["action"] == "compute":
+                busy[kind] = busy.get(kind, 0.0) + step["stop"] - step["start"]
+    return frame, busy
 
 
 def in_tree_order(frame: pd.DataFrame) -> pd.DataFrame:
@@ -157,7 +132,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     where = ap.add_mutually_exclusive_group()
     where.add_argument("--scheduler", help="a running scheduler's address (tcp://host:8786)")
     where.add_argument("--workers", type=int, default=2, help="a LocalCluster of N processes")
-    ap.add_argument("--buckets", type=int, default=0, help="tree buckets (default 4 per worker)")
+    ap.add_argument("--partitions", type=int, default=0, help="tree partitions (default 4 per worker)")
     ap.add_argument("--tree-id", help="the tree id attribute (default: the usual names)")
     ap.add_argument("--method", default="global", choices=["global", "local"])
     ap.add_argument("--backend", default="cgal", choices=["cgal", "rust"])
@@ -177,32 +152,30 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
         )
         client = Client(cluster)
     workers = len(client.scheduler_info()["workers"])
-    buckets = a.buckets or 4 * max(workers, 1)
+    partitions = a.partitions or 4 * max(workers, 1)
     crown_base = a.crown_base
     if crown_base not in (None, "auto", "none"):
         crown_base = float(crown_base)
     options = {"method": a.method, "backend": a.backend, "crown_base": crown_base}
     os.makedirs(a.output, exist_ok=True)
     ready = time.perf_counter()
-    table, stats = tree_table(a.tiles, a.output, buckets=buckets, tree_id=a.tree_id, options=options)
-    frame, stats = compute(client, table, stats)
-    frame = in_tree_order(frame)
+    table = tree_table(a.tiles, a.output, partitions=partitions, tree_id=a.tree_id, options=options)
+    frame, busy = compute(client, table)
     computed = time.perf_counter()
-    frame.drop(columns=["bucket", "task_seconds"]).to_csv(Path(a.output) / "crowns.csv", index=False)
+    frame = in_tree_order(frame)
+    frame.to_csv(Path(a.output) / "crowns.csv", index=False)
     ok = int((frame.status == "ok").sum())
     figures = {
         "tiles": len(a.tiles),
         "workers": workers,
-        "buckets": buckets,
-        "points": int(sum(s[0] for s in stats)),
-        "points_without_tree": int(sum(s[1] for s in stats)),
+        "partitions": partitions,
+        "points_in_trees": int(frame.points.sum()),
         "trees": len(frame),
         "crowns": ok,
         "cluster_start_s": ready - started,
         "compute_s": computed - ready,
-        "read_s_sum": float(sum(s[2] for s in stats)),
         "tree_s_sum": float(frame.seconds.sum()),
-        "bucket_task_s_sum": float(frame.groupby("bucket").task_seconds.first().sum()),
+        "task_s_sum": busy,
     }
     client.close()
     if cluster is not None:

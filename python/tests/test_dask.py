@@ -1,6 +1,6 @@
 """The Dask example (python/examples/dask_forest.py) on a LocalCluster of two worker processes
-gives `crownshape forest`'s table on the shared airborne plot, and pools a tree's points
-across tiles."""
+gives `crownshape forest`'s table on the shared airborne plot (meshes too), and pools a tree's
+points across tiles."""
 
 import os
 import sys
@@ -39,16 +39,14 @@ def client():
 def test_dask_on_two_workers_gives_the_forest_commands_table(client, scan, run_cli, tmp_path):
     plot = scan("lidr_mixedconifer_als_plot.laz")
     run_cli("forest", plot, "-o", tmp_path / "cli", "-q", codes=(0, 4))
-    table, stats = dask_forest.tree_table([str(plot)], str(tmp_path / "dask"), buckets=6)
+    table = dask_forest.tree_table([str(plot)], str(tmp_path / "dask"), partitions=6)
     assert table.npartitions == 6
     assert len(client.scheduler_info()["workers"]) == 2
-    frame, stats = dask_forest.compute(client, table, stats)
-    assert sorted(frame.bucket.unique()) == list(range(6))
-    frame = dask_forest.in_tree_order(frame).drop(columns=["bucket", "task_seconds"])
+    frame, busy = dask_forest.compute(client, table)
+    assert busy["read_tile"] > 0 and busy["grow"] > 0, busy
+    frame = dask_forest.in_tree_order(frame)
     cli = pd.read_csv(tmp_path / "cli" / "crowns.csv", dtype={"tree_id": str}, keep_default_na=False)
     assert_same_table(frame, cli)
-    points, without, _ = stats[0]
-    assert points == len(crownshape.read_points(plot)) and without > 0
     ok = frame[frame.status == "ok"].tree_id
     assert len(ok) > 100
     written = sorted(p.name for p in (tmp_path / "dask" / "trees").iterdir())
@@ -62,29 +60,32 @@ def test_dask_on_two_workers_gives_the_forest_commands_table(client, scan, run_c
 
 def test_the_script_runs_on_a_local_cluster(scan, tmp_path, capsys):
     plot = scan("lidr_mixedconifer_als_plot.laz")
-    dask_forest.main([str(plot), "-o", str(tmp_path), "--workers", "1", "--buckets", "2", "--timings"])
+    dask_forest.main([str(plot), "-o", str(tmp_path), "--workers", "1", "--partitions", "2", "--timings"])
     import json
 
     figures = json.loads(capsys.readouterr().out)
     assert figures["workers"] == 1 and figures["trees"] > 100 and figures["compute_s"] > 0
     table = pd.read_csv(tmp_path / "crowns.csv", dtype={"tree_id": str})
     assert len(table) == figures["trees"] and table.tree_id.is_unique
+    assert table.points.sum() == figures["points_in_trees"]
 
 
-def test_trees_cut_by_a_tile_edge_are_pooled(scan):
+def test_trees_cut_by_a_tile_edge_are_pooled(client, scan, tmp_path):
     cloud = crownshape.read_cloud(scan("lidr_mixedconifer_als_plot.laz"))
-    whole = pd.DataFrame(crownshape.forest(cloud.points, cloud.tree_ids, classes=cloud.classes, threads=1))
-    # Two tiles cut at the median x: many trees lie on both.
+    # Two tiles cut at the median x, written as text tiles with the ids as a named column:
+    # many trees lie on both.
     west = cloud.points[:, 0] < np.median(cloud.points[:, 0])
-    tiles = [
-        (cloud.points[m], cloud.tree_ids[m], cloud.classes[m]) for m in (west, ~west)
-    ]
-    ids = [set(t[1][~np.isnan(t[1])]) for t in tiles]
-    assert len(ids[0] & ids[1]) > 5
-    buckets = 3
-    split = [dask_forest.split(*t, buckets)[0] for t in tiles]
-    frames = [
-        dask_forest.grow_bucket(k, [parts[k] for parts in split], None, {}) for k in range(buckets)
-    ]
-    pooled = dask_forest.in_tree_order(pd.concat(frames)).drop(columns=["bucket", "task_seconds"])
+    tiles = []
+    for k, m in enumerate((west, ~west)):
+        path = tmp_path / f"tile{k}.xyz"
+        ids = np.where(np.isnan(cloud.tree_ids[m]), -1, cloud.tree_ids[m])
+        np.savetxt(path, np.c_[cloud.points[m], ids], fmt=["%.17g"] * 3 + ["%d"], header="x y z treeID", comments="")
+        tiles.append(str(path))
+    halves = [set(cloud.tree_ids[m][~np.isnan(cloud.tree_ids[m])]) for m in (west, ~west)]
+    assert len(halves[0] & halves[1]) > 5
+    frame, _ = dask_forest.compute(client, dask_forest.tree_table(tiles, None, partitions=3))
+    pooled = dask_forest.in_tree_order(frame)
+    # Text tiles have no classes, and -1 is a tree there: compare the trees of the plot.
+    pooled = pooled[pooled.tree_id != "-1"].reset_index(drop=True)
+    whole = pd.DataFrame(crownshape.forest(cloud.points, cloud.tree_ids, threads=1))
     assert_same_table(pooled, whole)
