@@ -141,10 +141,11 @@ def test_the_gil_is_released_during_the_work():
         time.sleep(0.001)
     t.join()
     elapsed = time.perf_counter() - start
-    # The main thread ran all along: about one tick per millisecond (sleep's granularity), far
-    # more than the GIL's 5 ms switch interval would give if the work held it.
+    # The main thread ran all along: were the GIL held through the call (an extension that
+    # does not release it runs no bytecode, so never hands it over), it would tick once or twice,
+    # before and after; released, it ticks about once a millisecond (fewer on a loaded machine).
     assert elapsed > 0.2, elapsed
-    assert ticks > 0.3 * elapsed / 0.001, (ticks, elapsed)
+    assert ticks >= 50, (ticks, elapsed)
 
 
 INTERRUPT = """
