@@ -450,6 +450,7 @@ pub(crate) fn run_planned(
     plan: &mut Plan<'_>,
 ) -> Result<Vec<Crown>, Error> {
     params.validate()?;
+    params.check_cancel()?;
     let n = input.points.as_slice().len() as u64;
     params.limits.check(n, held_bytes, params.backend)?;
     let threads = params.threads;
@@ -554,6 +555,7 @@ fn build(
     };
     // The recentred copy is all the rest needs.
     drop(points);
+    params.check_cancel()?;
     let start = Instant::now();
     let interval = params.report.then(|| prepared.interval());
     let interval_s = start.elapsed().as_secs_f64();
@@ -571,6 +573,7 @@ fn build(
             } => local(&prepared, params, options, compare_global),
         };
         let search_s = start.elapsed().as_secs_f64();
+        params.check_cancel()?;
         let start = Instant::now();
         let mut crown = assemble(
             &prepared,

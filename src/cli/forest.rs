@@ -172,6 +172,7 @@ fn params(a: &ForestArgs) -> Result<Params> {
         selection: selection(&a.selection),
         metrics: true,
         progress: None,
+        cancel: Default::default(),
     };
     params.validate().map_err(|e| UsageError(format!("{e}")))?;
     if a.resume && matches!(a.format, MeshFormatArg::Glb | MeshFormatArg::Gltf) {
