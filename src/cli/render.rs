@@ -10,9 +10,8 @@ use crownshape::render::{render, Picture, RenderOptions};
 use super::args::RenderArgs;
 use super::{exit, refuse_input, UsageError};
 
-/// Pixels a view is wide and tall by default, and the legend strip under them.
+/// Pixels a view is wide and tall by default (the legend strip comes under them).
 const VIEW_SIDE: u32 = 640;
-const LEGEND: u32 = 44;
 
 pub fn run(a: RenderArgs) -> Result<ExitCode> {
     if !a
@@ -47,9 +46,10 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         );
     }
     let views = a.view.0.len() as u32 * if a.apart { a.meshes.len() as u32 } else { 1 };
-    let (width, height) = a
-        .size
-        .unwrap_or((views * VIEW_SIDE + 2 * (views - 1), VIEW_SIDE + LEGEND));
+    let (width, height) = a.size.unwrap_or((
+        views * VIEW_SIDE + 2 * (views - 1),
+        VIEW_SIDE + crownshape::render::LEGEND,
+    ));
     let opts = RenderOptions {
         views: a.view.0.clone(),
         width,

@@ -24,6 +24,7 @@ use json::validation::USize64;
 use super::atomic::{check_target, write_atomically_with};
 use super::colour::{finite_range, ramp, srgb_to_linear, Colouring, FaceValues};
 use super::error::WriteError;
+use super::format::MeshFormat;
 use crate::boundary::Mesh;
 
 /// How a glTF mesh looks: the colour of its faces and its opacity.
@@ -143,10 +144,10 @@ impl<K: Ord> GltfScene<K> {
     /// [`WriteError::UnsupportedFormat`] for another extension; the target checks and I/O errors
     /// of [`write_atomically_with`].
     pub fn write(mut self, path: &Path, sync: bool) -> Result<(), WriteError> {
-        let binary = match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("glb") => true,
-            Some(e) if e.eq_ignore_ascii_case("gltf") => false,
-            _ => {
+        let binary = match MeshFormat::from_path(path)? {
+            MeshFormat::Glb => true,
+            MeshFormat::Gltf => false,
+            MeshFormat::Ply | MeshFormat::Obj | MeshFormat::Off => {
                 return Err(WriteError::UnsupportedFormat {
                     path: path.to_path_buf(),
                     extension: path.extension().map(|e| e.to_string_lossy().into_owned()),

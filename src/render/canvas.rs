@@ -144,6 +144,26 @@ impl Image {
         let _ = Text::with_text_style(text, point, style, layout).draw(&mut Target(self));
     }
 
+    /// A scale bar from `at` (its left end, its middle row): a round length (1, 2 or 5 times a
+    /// power of ten metres) of about `about_px` pixels at `metres_per_pixel`, ticked at both ends
+    /// and labelled.
+    pub fn scale_bar(&mut self, at: [i64; 2], about_px: f64, metres_per_pixel: f64) {
+        let metres = round_length(about_px * metres_per_pixel);
+        let len = (metres / metres_per_pixel).round() as i64;
+        let [x, y] = at;
+        self.fill_rect(x, y - 1, len, 3, INK);
+        self.fill_rect(x, y - 5, 1, 10, INK);
+        self.fill_rect(x + len - 1, y - 5, 1, 10, INK);
+        let text = format!("{} m", label(metres));
+        self.text(
+            &text,
+            [x + len + 6, y],
+            Anchor::LeftMiddle,
+            Font::Small,
+            INK,
+        );
+    }
+
     /// Writes the picture as PNG, atomically.
     ///
     /// # Errors

@@ -21,7 +21,7 @@ use glam::DVec3;
 use crate::boundary::Mesh;
 use crate::output::colour::{finite_range, ramp, FaceValues};
 use crate::output::Colouring;
-use canvas::{label, round_length, Anchor, Font, Image, INK};
+use canvas::{label, Anchor, Font, Image, INK};
 pub use preview::{forest_preview, PreviewTree};
 pub use raster::Camera;
 pub use spectrum_plot::{spectrum_plot, PlotError, PlotMark};
@@ -200,8 +200,8 @@ pub enum RenderError {
     Empty,
 }
 
-/// The strip under the views: their names, a scale bar, a colour bar.
-const LEGEND: u32 = 44;
+/// The strip under the views: their names, a scale bar, a colour bar (pixels).
+pub const LEGEND: u32 = 44;
 /// Between two views.
 const SEPARATOR: u32 = 2;
 const SEPARATOR_RGB: [u8; 3] = [170, 170, 170];
@@ -246,37 +246,35 @@ pub fn render(
             min_height,
         });
     }
-    let used = |group: &[usize]| -> Vec<DVec3> {
-        group
-            .iter()
-            .flat_map(|&i| {
-                let m = meshes[i];
-                m.faces.iter().flatten().map(|&v| m.vertices[v as usize])
-            })
-            .chain(points.into_iter().flatten().copied())
-            .collect()
+    // Each view's extent on its screen plane, over its meshes' faces and the points, in one pass
+    // (empty: lo above hi).
+    let extent = |camera: Camera, group: &[usize]| {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut widen = |p: DVec3| {
+            let q = camera.project(p);
+            lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+            hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+        };
+        for &i in group {
+            let m = meshes[i];
+            m.faces
+                .iter()
+                .flatten()
+                .for_each(|&v| widen(m.vertices[v as usize]));
+        }
+        points.into_iter().flatten().for_each(|&p| widen(p));
+        (lo, hi)
     };
-    if groups.iter().all(|g| used(g).is_empty()) {
+    let extents: Vec<([f64; 2], [f64; 2])> = slots
+        .iter()
+        .map(|(v, group)| extent(v.camera(), group))
+        .collect();
+    if extents.iter().all(|(lo, hi)| lo[0] > hi[0]) {
         return Err(RenderError::Empty);
     }
     let panel_w = (opts.width - (k - 1) * SEPARATOR) / k;
     let panel_h = opts.height - LEGEND;
     // One scale for every view: the largest extent fits its view less the margins.
-    let extents: Vec<([f64; 2], [f64; 2])> = slots
-        .iter()
-        .map(|(v, group)| {
-            let c = v.camera();
-            let points = used(group);
-            let proj = points.iter().map(|&p| c.project(p));
-            let lo = proj
-                .clone()
-                .fold([f64::INFINITY; 2], |a, q| [a[0].min(q[0]), a[1].min(q[1])]);
-            let hi = proj.fold([f64::NEG_INFINITY; 2], |a, q| {
-                [a[0].max(q[0]), a[1].max(q[1])]
-            });
-            (lo, hi)
-        })
-        .collect();
     let usable = |n: u32| f64::from(n) * (1.0 - 2.0 * MARGIN);
     let metres_per_pixel = extents
         .iter()
@@ -411,20 +409,11 @@ fn legend(
         image.text(name, [centre, top + 4], Anchor::TopCentre, Font::Small, INK);
     }
     // Scale bar: a round length about a quarter of a view wide.
-    let mpp = panels[0].metres_per_pixel;
-    let metres = round_length(0.25 * f64::from(panels[0].width) * mpp);
-    let len = (metres / mpp).round() as i64;
     let y = top + 30;
-    let x = 10;
-    image.fill_rect(x, y - 1, len, 3, INK);
-    image.fill_rect(x, y - 5, 1, 10, INK);
-    image.fill_rect(x + len - 1, y - 5, 1, 10, INK);
-    image.text(
-        &format!("{} m", label(metres)),
-        [x + len + 6, y],
-        Anchor::LeftMiddle,
-        Font::Small,
-        INK,
+    image.scale_bar(
+        [10, y],
+        0.25 * f64::from(panels[0].width),
+        panels[0].metres_per_pixel,
     );
     let Some(((lo, hi), log)) = range else {
         return;

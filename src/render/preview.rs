@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-use super::canvas::{label, round_length, Anchor, Font, Image, INK};
+use super::canvas::{Anchor, Font, Image, INK};
 
 /// One tree of the preview.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,18 +97,7 @@ pub fn forest_preview(points: &[DVec3], trees: &[PreviewTree], width: u32) -> Im
     }
     // Legend: a scale bar and the counts.
     let y = i64::from(plot_h) + LEGEND as i64 / 2;
-    let metres = round_length(0.25 * f64::from(width) / scale);
-    let len = (metres * scale).round() as i64;
-    image.fill_rect(10, y - 1, len, 3, INK);
-    image.fill_rect(10, y - 5, 1, 10, INK);
-    image.fill_rect(10 + len - 1, y - 5, 1, 10, INK);
-    image.text(
-        &format!("{} m", label(metres)),
-        [16 + len, y],
-        Anchor::LeftMiddle,
-        Font::Small,
-        INK,
-    );
+    image.scale_bar([10, y], 0.25 * f64::from(width), 1.0 / scale);
     let counts = format!("{crowns} crowns, {failed} failed (red crosses)");
     image.text(
         &counts,
