@@ -47,6 +47,12 @@ fn main() {
         // CGAL and Boost headers are noisy under -Wall -Wextra.
         .warnings(false)
         .flag_if_supported("-Wno-deprecated-declarations")
+        // TLS descriptors: CGAL's insertion uses a function-local thread_local (the small-hole
+        // map) on every point. Inside a shared object (the Python extension), where its TLS
+        // block is allocated dynamically, each use then costs a call of __tls_get_addr through
+        // the PLT (about 3% of a reconstruction); a descriptor's resolver is cheaper. In an
+        // executable the linker relaxes either form to a fixed offset.
+        .flag_if_supported("-mtls-dialect=gnu2")
         // Compiles CGAL's Parallel_tag code paths (the parallel triangulation).
         .define("CGAL_LINKED_WITH_TBB", None);
     if let Some(dir) = cgal_include {

@@ -46,10 +46,11 @@ class Rust:
     def __init__(self, binary: Path):
         self.p = subprocess.Popen([str(binary), str(CLOUD), "-"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
 
-    def call(self) -> float:
+    def call(self) -> tuple:
         self.p.stdin.write("go\n")
         self.p.stdin.flush()
-        return float(self.p.stdout.readline())
+        wall, cpu = self.p.stdout.readline().split()
+        return float(wall), float(cpu)
 
     def close(self) -> int:
         self.p.stdin.write("quit\n")
@@ -91,24 +92,32 @@ def main():
     rust_side = Rust(binary)
     rust_side.call()
     crownshape.reconstruct(points)
-    rust, py, library = [], [], []
+    rust, py, library, rust_cpu, py_cpu = [], [], [], [], []
 
     def python_call():
+        cpu = time.process_time()
         start = time.perf_counter()
         crown = crownshape.reconstruct(points)
         py.append(time.perf_counter() - start)
+        py_cpu.append(time.process_time() - cpu)
         library.append(crown.report["timings"]["total_s"])
+
+    def rust_call():
+        wall, cpu = rust_side.call()
+        rust.append(wall)
+        rust_cpu.append(cpu)
 
     for i in range(ROUNDS):
         if i % 2:
             python_call()
-            rust.append(rust_side.call())
+            rust_call()
         else:
-            rust.append(rust_side.call())
+            rust_call()
             python_call()
     rust_peak = rust_side.close()
     r, p = statistics.median(rust), statistics.median(py)
-    paired = statistics.median(b / a for a, b in zip(rust, py))
+    ratios = [b / a for a, b in zip(rust, py)]
+    paired = statistics.median(ratios)
     contiguous = numpy_peak(points)
     fortran = numpy_peak(np.asfortranarray(points))
     full, empty = python_peak_rss()
@@ -121,6 +130,15 @@ def main():
         "python_median_s": p,
         "overhead_pct": 100 * (p - r) / r,
         "paired_ratio_median": paired,
+        # The pairs split by which call ran first (the other process's threads may still be
+        # winding down from its call when this one starts).
+        "paired_ratio_median_python_first": statistics.median(ratios[1::2]),
+        "paired_ratio_median_rust_first": statistics.median(ratios[0::2]),
+        # CPU seconds of all the process's threads during a call: the work done, which the
+        # machine's load moves much less than the wall time.
+        "rust_cpu_median_s": statistics.median(rust_cpu),
+        "python_cpu_median_s": statistics.median(py_cpu),
+        "cpu_overhead_pct": 100 * (statistics.median(py_cpu) / statistics.median(rust_cpu) - 1),
         "rust_min_s": min(rust),
         "python_min_s": min(py),
         "python_minus_library_stages_median_ms": 1000 * statistics.median(a - b for a, b in zip(py, library)),

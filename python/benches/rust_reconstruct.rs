@@ -1,6 +1,7 @@
 //! The Rust side of `benches/overhead.py`: read a cloud once, then time `crownshape::reconstruct`
 //! on its points with the parameters the Python package passes (the report and metrics on),
-//! printing each run's wall seconds on a line, then the peak resident set (KB). With RUNS `-`,
+//! printing each run's wall seconds and the process's CPU seconds on a line, then the peak
+//! resident set (KB). With RUNS `-`,
 //! one run per line read from stdin (a line `quit` ends), so a caller can alternate its calls
 //! with this process's.
 //!
@@ -29,11 +30,12 @@ fn main() {
     });
     let params = crownshape::Params::default();
     let run = || {
+        let cpu = cpu_seconds();
         let start = Instant::now();
         let crown = crownshape::reconstruct(&cloud.points, &params).expect("a crown");
         let seconds = start.elapsed().as_secs_f64();
         assert!(crown.is_valid());
-        println!("{seconds}");
+        println!("{seconds} {}", cpu_seconds() - cpu);
     };
     match runs {
         Some(n) => (0..n).for_each(|_| run()),
@@ -53,4 +55,19 @@ fn main() {
         .map(|v| v.trim().trim_end_matches(" kB").to_string())
         .unwrap_or_default();
     println!("peak_kb {peak}");
+}
+
+/// The CPU time of all this process's threads so far: the sum of the first field (nanoseconds
+/// on a CPU) of every thread's `/proc/self/task/*/schedstat`, as Python's `time.process_time`
+/// counts it (to the nanosecond, where `/proc/self/stat` counts ticks of 10 ms).
+fn cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return f64::NAN;
+    };
+    let nanos: u64 = tasks
+        .filter_map(Result::ok)
+        .filter_map(|task| std::fs::read_to_string(task.path().join("schedstat")).ok())
+        .filter_map(|line| line.split_whitespace().next()?.parse::<u64>().ok())
+        .sum();
+    nanos as f64 * 1e-9
 }
