@@ -131,5 +131,5 @@ pub use params::{Cancel, Method, Params, ParamsError, Progress, ProgressFn, Stag
 pub use pipeline::Search;
 pub use points::{Cloud, Format};
 pub use report::{LocalReport, Report, SearchReport};
-pub use selection::{Classes, CrownBase, Outliers, Selection, SelectionReport};
+pub use selection::{BadCrownBase, Classes, CrownBase, Outliers, Selection, SelectionReport};
 pub use triangulation::Backend;

@@ -271,7 +271,8 @@ def reconstruct(
         alpha0: the local method's base radius (default: its automatic rule).
         backend: ``"cgal"`` or ``"rust"`` (the same crown).
         crown_base: ``None``/``"none"``, ``"auto"`` (from the vertical profile), or a height in
-            metres above the ground; the points below it are the stem.
+            metres above the ground (a number, or a string such as ``"2.5"`` as the command
+            line's ``--crown-base`` takes it); the points below it are the stem.
         outliers: remove statistical outliers first.
         threads: threads for the run; 0 for all cores.
         max_points, max_memory: refuse (LimitError) a cloud of more points, or whose estimated

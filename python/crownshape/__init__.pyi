@@ -10,7 +10,8 @@ import numpy.typing as npt
 __version__: str
 
 PathLike = Union[str, os.PathLike[str]]
-CrownBase = Union[None, Literal["auto", "none"], float]
+# "auto", "none", a height in metres, or a height as a string ("2.5"), as --crown-base takes it.
+CrownBase = Union[None, Literal["auto", "none"], float, str]
 Method = Literal["global", "local"]
 SearchName = Literal["exact", "bisect"]
 BackendName = Literal["cgal", "rust"]

@@ -149,15 +149,9 @@ fn params(
     threads: usize,
     limits: (Option<u64>, Option<u64>),
 ) -> PyResult<Params> {
-    let backend = match backend {
-        "cgal" => Backend::Cgal,
-        "rust" => Backend::Rust,
-        other => {
-            return Err(input_error(format!(
-                "backend must be 'cgal' or 'rust', not {other:?}"
-            )))
-        }
-    };
+    let backend = backend
+        .parse::<Backend>()
+        .map_err(|e| input_error(e.to_string()))?;
     let method = match method {
         "global" => {
             if alpha0.is_some() {
@@ -201,19 +195,14 @@ fn params(
             )))
         }
     };
+    // The library's spelling, as the command line's `--crown-base`: 'auto', 'none' or a height
+    // (also as a string, "2.5"); a number is a height, checked by `Params::validate`.
     let crown_base = match crown_base {
         None => CrownBase::None,
         Some(v) => {
             if let Ok(s) = v.extract::<String>() {
-                match s.as_str() {
-                    "auto" => CrownBase::Auto,
-                    "none" => CrownBase::None,
-                    _ => {
-                        return Err(input_error(format!(
-                        "crown_base must be 'auto', 'none', a height in metres or None, not {s:?}"
-                    )))
-                    }
-                }
+                s.parse::<CrownBase>()
+                    .map_err(|e| input_error(format!("crown_base: {e}")))?
             } else if let Ok(h) = v.extract::<f64>() {
                 CrownBase::Height(h)
             } else {

@@ -72,6 +72,8 @@ def test_nan_message_is_the_librarys():
         ({"alpha0": 1.0}, "alpha0 applies"),
         ({"method": "local", "alpha0": 0.0}, "alpha0"),
         ({"crown_base": "high"}, "crown_base"),
+        ({"crown_base": "-1"}, "`-1`"),
+        ({"crown_base": -1.0}, "crown"),
         ({"crown_base": [1]}, "crown_base"),
         ({"threads": -1}, "threads"),
         ({"threads": 1.5}, "threads"),
@@ -80,6 +82,15 @@ def test_nan_message_is_the_librarys():
 def test_bad_options_raise_input_error(options, message):
     with pytest.raises(crownshape.InputError, match=message):
         crownshape.reconstruct(cube(1), **options)
+
+
+def test_crown_base_is_spelled_as_on_the_command_line():
+    # The library parses the string, so "0.5" is the height 0.5 here as it is for --crown-base.
+    points = np.random.default_rng(7).normal(size=(300, 3))
+    as_text = crownshape.reconstruct(points, crown_base="0.5").report["selection"]
+    as_number = crownshape.reconstruct(points, crown_base=0.5).report["selection"]
+    assert as_text == as_number
+    assert as_text["crown_base"]["rule"] == "height"
 
 
 def test_limits_raise_limit_error():

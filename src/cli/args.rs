@@ -318,16 +318,8 @@ fn parse_class_list(s: &str) -> Result<ClassList, String> {
 }
 
 fn parse_crown_base(s: &str) -> Result<crownshape::CrownBase, String> {
-    match s {
-        "auto" => Ok(crownshape::CrownBase::Auto),
-        "none" => Ok(crownshape::CrownBase::None),
-        h => match h.parse::<f64>() {
-            Ok(h) if h.is_finite() && h >= 0.0 => Ok(crownshape::CrownBase::Height(h)),
-            _ => Err(format!(
-                "`{h}` is neither auto, none nor a height in metres >= 0"
-            )),
-        },
-    }
+    s.parse()
+        .map_err(|e: crownshape::BadCrownBase| e.to_string())
 }
 
 #[derive(Debug, Args)]

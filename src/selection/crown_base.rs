@@ -32,6 +32,28 @@ pub enum CrownBase {
     Height(f64),
 }
 
+/// A crown base that is neither `auto`, `none` nor a height in metres of at least 0.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is neither auto, none nor a height in metres >= 0")]
+pub struct BadCrownBase(pub String);
+
+/// The command line's and the Python package's spelling: `auto`, `none`, or a height in metres
+/// (finite, at least 0), so both accept and refuse the same words.
+impl std::str::FromStr for CrownBase {
+    type Err = BadCrownBase;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "auto" => Ok(CrownBase::Auto),
+            "none" => Ok(CrownBase::None),
+            h => match h.parse::<f64>() {
+                Ok(h) if h.is_finite() && h >= 0.0 => Ok(CrownBase::Height(h)),
+                _ => Err(BadCrownBase(s.to_owned())),
+            },
+        }
+    }
+}
+
 /// The crown base found, as the report's `selection.crown_base` gives it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CrownBaseRule {
@@ -137,6 +159,19 @@ fn width(xy: &[(f64, f64)]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parses_the_words_and_heights_and_names_what_it_refuses() {
+        assert_eq!("auto".parse(), Ok(CrownBase::Auto));
+        assert_eq!("none".parse(), Ok(CrownBase::None));
+        assert_eq!("2.5".parse(), Ok(CrownBase::Height(2.5)));
+        assert_eq!("0".parse(), Ok(CrownBase::Height(0.0)));
+        for bad in ["-1", "NaN", "inf", "Auto", "", "2m"] {
+            let err = bad.parse::<CrownBase>().unwrap_err();
+            assert_eq!(err, BadCrownBase(bad.to_owned()));
+            assert!(err.to_string().contains(&format!("`{bad}`")), "{err}");
+        }
+    }
 
     /// A stem (radius 0.1) up to `junction`, a wide crown (radius 2) above it up to 10.
     fn stem_and_crown(junction: f64) -> Vec<DVec3> {

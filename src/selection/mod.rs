@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use glam::DVec3;
 use serde::Serialize;
 
-pub use crown_base::{CrownBase, CrownBaseRule};
+pub use crown_base::{BadCrownBase, CrownBase, CrownBaseRule};
 pub use outliers::Outliers;
 
 /// The ASPRS classes dropped by default: ground (2), low noise (7) and high noise (18).
