@@ -607,3 +607,38 @@ fn files_are_read_side_by_side_and_the_first_bad_one_is_named_whatever_the_threa
         );
     }
 }
+
+/// The forest reads a plot once for its points and ids (`read_points_and_ids`); that read gives
+/// what the two separate readers give, for a LAZ plot and for a text plot of the same trees.
+#[test]
+fn one_read_for_points_and_ids_gives_what_the_two_readers_give() {
+    let Some(lines) = plot_lines() else { return };
+    let laz = common::data::scan("lidr_mixedconifer_als_plot.laz").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let text = dir.path().join("plot.txt");
+    write_text(&text, &lines);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for (path, name) in [
+        (&laz, None),
+        (&laz, Some("treeID")),
+        (&text, Some("treeID")),
+    ] {
+        let (cloud, ids) = crownshape::points::read_points_and_ids(path, name).unwrap();
+        let ids = ids.unwrap();
+        let alone = crownshape::points::read_points_any_shape(path).unwrap();
+        let ids_alone = crownshape::points::ids::read_tree_ids(path, name).unwrap();
+        assert_eq!(cloud.points, alone.points, "{}", path.display());
+        assert_eq!(cloud.classes, alone.classes);
+        assert_eq!(ids.attribute, ids_alone.attribute);
+        assert_eq!(bits(&ids.values), bits(&ids_alone.values));
+        assert_eq!(ids.values.len(), cloud.points.len());
+    }
+    // An attribute the file does not have: the points are read, the ids' error names it.
+    let (cloud, ids) = crownshape::points::read_points_and_ids(&laz, Some("stem")).unwrap();
+    assert!(!cloud.points.is_empty());
+    let e = ids.unwrap_err().to_string();
+    assert!(
+        e.contains("no attribute 'stem'") && e.contains("treeID"),
+        "{e}"
+    );
+}

@@ -15,7 +15,7 @@ use std::time::Duration;
 use crownshape::forest::table::{csv_header, file_stem, Row};
 use crownshape::forest::{from_points, grow, Grown};
 use crownshape::points::check_points;
-use crownshape::points::ids::{read_tree_ids, IdError};
+use crownshape::points::ids::IdError;
 use crownshape::{
     Alpha0, Backend, Cancel, Criterion, CrownBase, DVec3, Error, LocalOptions, Method, Outliers,
     Params, Search, Selection, WriteOptions,
@@ -395,19 +395,25 @@ fn read_cloud<'py>(
     Option<String>,
 )> {
     let read = |path: &Path| -> Result<_, PyErr> {
-        let cloud = if whole {
-            crownshape::read_points(path).map_err(to_py)?
-        } else {
-            crownshape::points::read_points_any_shape(path).map_err(|e| to_py(Error::Read(e)))?
-        };
-        let ids = if with_ids || tree_id.is_some() {
-            match read_tree_ids(path, tree_id.as_deref()) {
-                Ok(ids) => Some(ids),
-                Err(IdError::NoAttribute { .. }) if tree_id.is_none() => None,
-                Err(e) => return Err(input_error(e.to_string())),
-            }
-        } else {
-            None
+        let read_error = |e| to_py(Error::Read(e));
+        if !(with_ids || tree_id.is_some()) {
+            let cloud = if whole {
+                crownshape::read_points(path).map_err(to_py)?
+            } else {
+                crownshape::points::read_points_any_shape(path).map_err(read_error)?
+            };
+            return Ok((cloud, None));
+        }
+        // One read of the file (one decoding of a LAZ) for the points and the ids.
+        let (cloud, ids) = crownshape::points::read_points_and_ids(path, tree_id.as_deref())
+            .map_err(read_error)?;
+        if whole {
+            crownshape::points::check_points(path, &cloud.points, true).map_err(read_error)?;
+        }
+        let ids = match ids {
+            Ok(ids) => Some(ids),
+            Err(IdError::NoAttribute { .. }) if tree_id.is_none() => None,
+            Err(e) => return Err(input_error(e.to_string())),
         };
         Ok((cloud, ids))
     };

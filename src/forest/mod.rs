@@ -17,8 +17,8 @@ use rayon::prelude::*;
 use crate::crown::{reconstruct_cloud, Crown};
 use crate::error::Error;
 use crate::params::Params;
-use crate::points::ids::{is_no_tree, read_tree_ids, IdError, TreeIds};
-use crate::points::{read_points_any_shape, Cloud, Format, ReadError};
+use crate::points::ids::{is_no_tree, IdError, TreeIds};
+use crate::points::{read_points_and_ids, Cloud, Format, ReadError};
 
 /// A tree's id: a number from a plot's id attribute, or a per-tree file's stem.
 #[derive(Debug, Clone, PartialEq)]
@@ -144,10 +144,7 @@ pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, Fores
     type Read = Result<(Cloud, Result<TreeIds, IdError>), ReadError>;
     let read: Vec<Read> = inputs
         .par_iter()
-        .map(|path| {
-            let cloud = read_points_any_shape(path)?;
-            Ok((cloud, read_tree_ids(path, tree_id)))
-        })
+        .map(|path| read_points_and_ids(path, tree_id))
         .collect();
     let mut clouds = Vec::with_capacity(inputs.len());
     let mut read_ids = Vec::with_capacity(inputs.len());

@@ -95,6 +95,19 @@ pub fn read_tree_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError
     }
 }
 
+/// The tree ids of a text or PLY file's contents already read (the points' reader has them).
+pub(crate) fn ids_from_bytes(
+    path: &Path,
+    bytes: &[u8],
+    format: Format,
+    name: Option<&str>,
+) -> Result<TreeIds, IdError> {
+    match format {
+        Format::Ply => ply_ids(path, bytes, name),
+        _ => text_ids(path, bytes, name),
+    }
+}
+
 /// A PLY file's ids: a scalar property of its `vertex` element.
 fn ply_ids(path: &Path, bytes: &[u8], name: Option<&str>) -> Result<TreeIds, IdError> {
     use ply_rs::ply::Property;
@@ -263,12 +276,7 @@ fn las_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError> {
     };
     let mut reader = las::Reader::from_path(path).map_err(las_error)?;
     let header = reader.header().clone();
-    let dims = extra_dims(&header);
-    let standard = usize::from(header.point_format().len() - header.point_format().extra_bytes);
-    let mut available: Vec<String> = dims.iter().map(|d| d.name.clone()).collect();
-    available.extend(["point_source_id".to_string(), "user_data".to_string()]);
-    let chosen = choose(path, name, &available)?;
-    let dim = dims.iter().find(|d| d.name == chosen);
+    let column = LasIdColumn::choose(path, &header, name)?;
     let mut values = Vec::with_capacity(usize::try_from(header.number_of_points()).unwrap_or(0));
     let mut batch = las::PointDataBuilder::new().for_header(&header).build();
     loop {
@@ -276,36 +284,76 @@ fn las_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError> {
         if n == 0 {
             break;
         }
-        match (dim, chosen.as_str()) {
-            (Some(d), _) => {
+        column.extend(&batch, &mut values);
+    }
+    Ok(column.finish(values))
+}
+
+/// Where a LAS file's tree ids are, chosen from its header: an extra-bytes dimension, or
+/// `point_source_id` or `user_data` (0 is no tree). The points' reader reads them from the
+/// batches it decodes anyway, so a plot is decoded once for its points and ids.
+pub(crate) struct LasIdColumn {
+    attribute: String,
+    source: IdSource,
+}
+
+enum IdSource {
+    /// An extra-bytes dimension, after the record's `standard` bytes.
+    Extra {
+        dim: ExtraDim,
+        standard: usize,
+    },
+    PointSourceId,
+    UserData,
+}
+
+impl LasIdColumn {
+    /// The attribute `name` of the file's header, or the first of [`USUAL_NAMES`] it has.
+    pub(crate) fn choose(
+        path: &Path,
+        header: &las::Header,
+        name: Option<&str>,
+    ) -> Result<Self, IdError> {
+        let dims = extra_dims(header);
+        let standard = usize::from(header.point_format().len() - header.point_format().extra_bytes);
+        let mut available: Vec<String> = dims.iter().map(|d| d.name.clone()).collect();
+        available.extend(["point_source_id".to_string(), "user_data".to_string()]);
+        let attribute = choose(path, name, &available)?;
+        let source = match dims.into_iter().find(|d| d.name == attribute) {
+            Some(dim) => IdSource::Extra { dim, standard },
+            None if attribute == "point_source_id" => IdSource::PointSourceId,
+            None => IdSource::UserData,
+        };
+        Ok(LasIdColumn { attribute, source })
+    }
+
+    /// Append the ids of a batch of decoded points to `values` (NaN for no tree).
+    pub(crate) fn extend(&self, batch: &las::PointData, values: &mut Vec<f64>) {
+        let nonzero = |v: f64| if v == 0.0 { f64::NAN } else { v };
+        match &self.source {
+            IdSource::Extra { dim, standard } => {
                 let len = batch.record_len();
                 values.extend(
                     batch
                         .raw_bytes()
                         .chunks_exact(len)
-                        .map(|r| d.value(&r[standard..])),
+                        .map(|r| dim.value(&r[*standard..])),
                 );
             }
-            (None, "point_source_id") => values.extend(batch.point_source_id().map(|v| {
-                if v == 0 {
-                    f64::NAN
-                } else {
-                    f64::from(v)
-                }
-            })),
-            (None, _) => {
-                values.extend(
-                    batch
-                        .user_data()
-                        .map(|v| if v == 0 { f64::NAN } else { f64::from(v) }),
-                )
+            IdSource::PointSourceId => {
+                values.extend(batch.point_source_id().map(|v| nonzero(f64::from(v))))
             }
+            IdSource::UserData => values.extend(batch.user_data().map(|v| nonzero(f64::from(v)))),
         }
     }
-    Ok(TreeIds {
-        attribute: chosen,
-        values,
-    })
+
+    /// The ids read, under the attribute's name.
+    pub(crate) fn finish(self, values: Vec<f64>) -> TreeIds {
+        TreeIds {
+            attribute: self.attribute,
+            values,
+        }
+    }
 }
 
 /// A text file's ids: the column named in its header, or the 1-based column `#N` / `N`.

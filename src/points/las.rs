@@ -15,6 +15,7 @@ use glam::DVec3;
 use las::PointDataBuilder;
 
 use super::error::ReadError;
+use super::ids::{IdError, LasIdColumn, TreeIds};
 use super::{guard, Format};
 
 /// Points decoded per call into the `las` crate.
@@ -37,11 +38,19 @@ pub(crate) struct LasPoints {
     pub points: Vec<DVec3>,
     pub classes: Vec<u8>,
     pub format: Format,
+    /// With `tree_ids` asked for: the ids, read from the same decoded batches as the points.
+    pub ids: Option<Result<TreeIds, IdError>>,
 }
 
 /// Reads the points of a LAS or LAZ file of `file_len` bytes from `input` (positioned anywhere),
-/// and whether it was compressed. `path` is only used in errors.
-pub(crate) fn read_las<R>(path: &Path, mut input: R, file_len: u64) -> Result<LasPoints, ReadError>
+/// and whether it was compressed; with `tree_ids` `Some(name)`, also the tree ids of attribute
+/// `name` (or the usual names). `path` is only used in errors.
+pub(crate) fn read_las<R>(
+    path: &Path,
+    mut input: R,
+    file_len: u64,
+    tree_ids: Option<Option<&str>>,
+) -> Result<LasPoints, ReadError>
 where
     R: Read + Seek + Send + Sync + 'static,
 {
@@ -65,7 +74,9 @@ where
             });
         };
         let input = StackBounded::new(input);
-        guard(path, "las", || read_checked(path, &raw, file_len, input))
+        guard(path, "las", || {
+            read_checked(path, &raw, file_len, input, tree_ids)
+        })
     };
     // On a thread of its own with a deep stack, so that `StackBounded` can stop a runaway
     // recursion in the decoder long before the stack ends. If no such thread can be made, decode
@@ -356,6 +367,7 @@ fn read_checked<R>(
     raw: &las::raw::Header,
     file_len: u64,
     input: R,
+    tree_ids: Option<Option<&str>>,
 ) -> Result<LasPoints, ReadError>
 where
     R: Read + Seek + Send + Sync + 'static,
@@ -384,6 +396,7 @@ where
     let compressed = header.point_format().is_compressed;
     let record_len = u64::from(header.point_format().len());
     let mut batch = PointDataBuilder::new().for_header(header).build();
+    let column = tree_ids.map(|name| LasIdColumn::choose(path, header, name));
 
     if !compressed {
         check_point_records(path, raw, file_len, declared, record_len)?;
@@ -396,6 +409,10 @@ where
     };
     let mut points = Vec::with_capacity(usize::try_from(hint).unwrap_or(0));
     let mut classes = Vec::with_capacity(points.capacity());
+    let mut ids = Vec::with_capacity(match column {
+        Some(Ok(_)) => points.capacity(),
+        _ => 0,
+    });
     let batch_points = (BATCH_BYTES / record_len.max(1)).clamp(1, BATCH);
     while (points.len() as u64) < declared {
         let first = points.len() as u64;
@@ -421,6 +438,9 @@ where
                 .map(|((x, y), z)| DVec3::new(x, y, z)),
         );
         classes.extend(batch.classification());
+        if let Some(Ok(column)) = &column {
+            column.extend(&batch, &mut ids);
+        }
     }
     let found = points.len() as u64;
     if found != declared {
@@ -435,6 +455,7 @@ where
         points,
         classes,
         format,
+        ids: column.map(|c| c.map(|c| c.finish(ids))),
     })
 }
 

@@ -109,7 +109,7 @@ pub struct Cloud {
 /// non-finite or out-of-range coordinate, no points at all, fewer than four distinct points, or
 /// all points on one line or plane.
 pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
-    read_checked(path, true)
+    read_checked(path, true, None).map(|(cloud, _)| cloud)
 }
 
 /// [`read_points`] for files that hold several trees or one small one (the forest's inputs):
@@ -120,7 +120,23 @@ pub fn read_points(path: &Path) -> Result<Cloud, ReadError> {
 ///
 /// As [`read_points`], but for the cloud's shape.
 pub fn read_points_any_shape(path: &Path) -> Result<Cloud, ReadError> {
-    read_checked(path, false)
+    read_checked(path, false, None).map(|(cloud, _)| cloud)
+}
+
+/// Reads a segmented plot: its points as [`read_points_any_shape`] reads them, and its tree ids
+/// as [`ids::read_tree_ids`] reads them, from one read of the file (a LAS or LAZ file is decoded
+/// once for both). The ids' error, if any, is the second value: the points were read.
+///
+/// # Errors
+///
+/// As [`read_points_any_shape`].
+pub fn read_points_and_ids(
+    path: &Path,
+    tree_id: Option<&str>,
+) -> Result<(Cloud, Result<ids::TreeIds, ids::IdError>), ReadError> {
+    let (cloud, ids) = read_checked(path, false, Some(tree_id))?;
+    let ids = ids.unwrap_or_else(|| ids::read_tree_ids(path, tree_id));
+    Ok((cloud, ids))
 }
 
 /// The readers' checks on points from elsewhere (a caller's array): not empty, every coordinate
@@ -152,7 +168,15 @@ pub fn check_points(name: &Path, points: &[DVec3], whole: bool) -> Result<(), Re
     }
 }
 
-fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
+/// The points of `path` and, with `tree_ids` `Some(name)`, its tree ids read from the same
+/// bytes or decoded batches.
+type WithIds = Option<Result<ids::TreeIds, ids::IdError>>;
+
+fn read_checked(
+    path: &Path,
+    whole_cloud: bool,
+    tree_ids: Option<Option<&str>>,
+) -> Result<(Cloud, WithIds), ReadError> {
     let format = format_of(path)?;
     let metadata = std::fs::metadata(path).map_err(|e| ReadError::io(path, e))?;
     if metadata.is_dir() {
@@ -160,11 +184,12 @@ fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
             path: path.to_path_buf(),
         });
     }
-    let (points, classes, format, held_bytes) = match format {
+    let (points, classes, format, held_bytes, ids) = match format {
         Format::Text | Format::Ply => {
             let bytes = read_bytes(path)?;
             let (points, classes, format) = parse_bytes(path, &bytes, format)?;
-            (points, classes, format, bytes.len() as u64)
+            let ids = tree_ids.map(|name| ids::ids_from_bytes(path, &bytes, format, name));
+            (points, classes, format, bytes.len() as u64, ids)
         }
         Format::Las | Format::Laz => {
             let mut file = std::fs::File::open(path).map_err(|e| ReadError::io(path, e))?;
@@ -172,8 +197,8 @@ fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
             let n = read_prefix(&mut file, &mut head).map_err(|e| ReadError::io(path, e))?;
             check_content(path, &head[..n], format)?;
             let len = file.metadata().map_err(|e| ReadError::io(path, e))?.len();
-            let las = las::read_las(path, std::io::BufReader::new(file), len)?;
-            (las.points, Some(las.classes), las.format, 0)
+            let las = las::read_las(path, std::io::BufReader::new(file), len, tree_ids)?;
+            (las.points, Some(las.classes), las.format, 0, las.ids)
         }
     };
     if whole_cloud {
@@ -181,13 +206,14 @@ fn read_checked(path: &Path, whole_cloud: bool) -> Result<Cloud, ReadError> {
     } else {
         validate::validate_coordinates(path, &points)?;
     }
-    Ok(Cloud {
+    let cloud = Cloud {
         points,
         classes,
         format,
         source: path.to_path_buf(),
         held_bytes,
-    })
+    };
+    Ok((cloud, ids))
 }
 
 /// Reads the points of a file's contents already in memory, as [`read_points`] reads a file of
@@ -228,7 +254,7 @@ fn parse_bytes(path: &Path, bytes: &[u8], format: Format) -> Result<Parsed, Read
         Format::Ply => Ok((ply::parse_ply(path, bytes)?, None, Format::Ply)),
         Format::Las | Format::Laz => {
             let len = bytes.len() as u64;
-            let las = las::read_las(path, std::io::Cursor::new(bytes.to_vec()), len)?;
+            let las = las::read_las(path, std::io::Cursor::new(bytes.to_vec()), len, None)?;
             Ok((las.points, Some(las.classes), las.format))
         }
     }
