@@ -23,7 +23,7 @@ use crownshape::limits::{available_memory, Limits, ResourceError};
 use crownshape::output::{check_target, same_file, write_atomically, WriteError};
 use crownshape::pipeline::{prepare_with, Prepared, Search};
 use crownshape::points::{quiet_parser_panics, read_points, Cloud, ReadError};
-use crownshape::render::{spectrum_plot, PlotError, PlotMark};
+use crownshape::render::{spectrum_plot, PlotError, PlotFormat, PlotMark};
 use crownshape::triangulation::{canonical_tets, write_tets, Backend, TriangulationError};
 
 use args::{BackendArg, Cli, Command, InputArgs, LimitArgs, SpectrumArgs, TriangulateArgs};
@@ -234,16 +234,8 @@ fn spectrum(a: SpectrumArgs) -> Result<ExitCode> {
         check_target(p)?;
     }
     if let Some(p) = &a.plot {
-        let ext = p
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        if !matches!(ext.as_deref(), Some("png" | "svg")) {
-            bail!(UsageError(format!(
-                "{}: the plot is written as .png or .svg",
-                p.display()
-            )));
-        }
+        // Refused before the work, by the rule the plot itself applies.
+        PlotFormat::of(p).map_err(|e| UsageError(e.to_string()))?;
     }
     let criterion = Criterion {
         single_component: a.single_component,

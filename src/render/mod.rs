@@ -24,7 +24,7 @@ use crate::output::Colouring;
 use canvas::{label, Anchor, Font, Image, INK};
 pub use preview::{forest_preview, PreviewTree};
 pub use raster::Camera;
-pub use spectrum_plot::{spectrum_plot, PlotError, PlotMark};
+pub use spectrum_plot::{spectrum_plot, PlotError, PlotFormat, PlotMark};
 
 /// A direction to look from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -60,6 +60,36 @@ pub enum PlotError {
     Write(#[from] WriteError),
 }
 
+/// What a plot is written as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotFormat {
+    /// `.png`: drawn into the crate's own image.
+    Png,
+    /// `.svg`: plotters' SVG backend, its text as text.
+    Svg,
+}
+
+impl PlotFormat {
+    /// The format `path`'s extension asks for (either case): the one rule [`spectrum_plot`]
+    /// applies and a caller can check before the work.
+    ///
+    /// # Errors
+    /// [`PlotError::Format`] for any other extension.
+    pub fn of(path: &Path) -> Result<PlotFormat, PlotError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png") => Ok(PlotFormat::Png),
+            Some("svg") => Ok(PlotFormat::Svg),
+            _ => Err(PlotError::Format {
+                path: path.to_path_buf(),
+            }),
+        }
+    }
+}
+
 /// Plots `rows` (sorted by alpha) with `marks` into `path` (`.png` or `.svg`), `width` x `height`
 /// pixels, atomically.
 ///
@@ -79,22 +109,19 @@ pub fn spectrum_plot(
             rows: rows.len(),
         });
     }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
+    let format = PlotFormat::of(path)?;
     let draw_error = |e: String| PlotError::Draw {
         path: path.to_path_buf(),
         message: e,
     };
-    match ext.as_deref() {
-        Some("png") => {
+    match format {
+        PlotFormat::Png => {
             let mut image = Image::new(width, height);
             draw(Canvas(&mut image).into_drawing_area(), &rows, marks)
                 .map_err(|e| draw_error(e.to_string()))?;
             image.write_png(path)?;
         }
-        Some("svg") => {
+        PlotFormat::Svg => {
             let mut svg = String::new();
             draw(
                 SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area(),
@@ -103,11 +130,6 @@ pub fn spectrum_plot(
             )
             .map_err(|e| draw_error(e.to_string()))?;
             write_atomically(path, |w| w.write_all(svg.as_bytes()))?;
-        }
-        _ => {
-            return Err(PlotError::Format {
-                path: path.to_path_buf(),
-            })
         }
     }
     Ok(())
