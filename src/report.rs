@@ -12,7 +12,7 @@ use crate::classification::Interval;
 use crate::crown::{Crown, GlobalComparison, InputPoint, Outcome, Timings};
 use crate::manifold::ManifoldReport;
 use crate::metrics::Metrics;
-use crate::output::{write_atomically, WriteError};
+use crate::output::{write_json, WriteError};
 use crate::selection::SelectionReport;
 
 /// How alpha was chosen.
@@ -218,12 +218,9 @@ impl Report {
     /// Write the report as pretty JSON, atomically.
     ///
     /// # Errors
-    /// The [`WriteError`]s of [`write_atomically`].
+    /// The [`WriteError`]s of [`write_json`].
     pub fn write(&self, path: &Path) -> Result<(), WriteError> {
-        write_atomically(path, |w| {
-            serde_json::to_writer_pretty(&mut *w, self).map_err(std::io::Error::other)?;
-            w.write_all(b"\n")
-        })
+        write_json(path, self, true)
     }
 }
 

@@ -11,9 +11,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 
-use crownshape::forest::table::{file_stem, write_csv, write_geojson, write_json, Row};
+use crownshape::forest::table::{file_stem, write_csv, write_geojson, Row};
 use crownshape::forest::{gather, grow, Forest, Grown};
-use crownshape::output::{Colouring, GltfNode, GltfScene, Look};
+use crownshape::output::{write_json, Colouring, GltfNode, GltfScene, Look};
 use crownshape::render::{forest_preview, PreviewTree};
 use crownshape::{DVec3, Method, Params, WriteOptions};
 

@@ -2,14 +2,13 @@
 //! and `crowns.geojson` (one crown projection per tree), atomically.
 #![warn(missing_docs)]
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::{Grown, TreeId};
 use crate::metrics::Metrics;
-use crate::output::{write_atomically, write_atomically_with, WriteError};
+use crate::output::{write_atomically, WriteError};
 
 /// One tree's row: its id, status, point counts, metrics and crown.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -226,16 +225,6 @@ pub fn write_geojson(path: &Path, rows: &[Row], crs: Option<&str>) -> Result<(),
         w.write_all(text.as_bytes())?;
         w.write_all(b"\n")
     })
-}
-
-/// Write a serialisable value as pretty JSON to `path`, atomically; flushed to disk when `sync`.
-///
-/// # Errors
-/// Those of [`write_atomically`].
-pub fn write_json<T: Serialize>(path: &Path, value: &T, sync: bool) -> Result<(), WriteError> {
-    let mut text = serde_json::to_string_pretty(value).unwrap_or_default();
-    let _ = writeln!(text);
-    write_atomically_with(path, sync, |w| w.write_all(text.as_bytes()))
 }
 
 /// A file name for a tree's outputs: its id with path separators and other awkward characters

@@ -124,6 +124,22 @@ pub fn write_atomically(
     write_atomically_with(path, true, f)
 }
 
+/// `value` as pretty-printed JSON ending in a newline, written atomically and flushed to disk
+/// when `sync` is set: the form of every report the crate writes.
+///
+/// # Errors
+/// As [`write_atomically`]; a value serde cannot write is a [`WriteError::Write`].
+pub fn write_json<T: serde::Serialize + ?Sized>(
+    path: &Path,
+    value: &T,
+    sync: bool,
+) -> Result<(), WriteError> {
+    write_atomically_with(path, sync, |w| {
+        serde_json::to_writer_pretty(&mut *w, value).map_err(io::Error::other)?;
+        w.write_all(b"\n")
+    })
+}
+
 /// [`write_atomically`], flushing the file and its folder to disk only when `sync` is set (see
 /// [`super::WriteOptions::no_sync`]).
 ///

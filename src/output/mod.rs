@@ -24,6 +24,7 @@ mod read;
 pub use crate::boundary::Mesh;
 pub use atomic::{
     check_target, remove_temp_files_then, same_file, write_atomically, write_atomically_with,
+    write_json,
 };
 pub use colour::{Colouring, ColouringParseError};
 pub use error::WriteError;

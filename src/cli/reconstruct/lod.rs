@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Serialize;
 
-use crownshape::output::{write_atomically, write_mesh, GltfScene, MeshFormat};
+use crownshape::output::{write_json, write_mesh, GltfScene, MeshFormat};
 use crownshape::{reconstruct_lod, Cloud, Mesh, Params};
 
 use super::super::progress::note;
@@ -130,10 +130,7 @@ pub(super) fn run(
         report.timings.total_s = total_s;
         let mut value = serde_json::to_value(&report)?;
         value["lod"] = serde_json::to_value(&table)?;
-        write_atomically(p, |w| {
-            serde_json::to_writer_pretty(&mut *w, &value).map_err(std::io::Error::other)?;
-            w.write_all(b"\n")
-        })?;
+        write_json(p, &value, true)?;
     }
     if !a.common.quiet {
         eprintln!(
