@@ -160,9 +160,13 @@ def test_the_gil_is_released_during_the_work():
 
 
 INTERRUPT = """
-import sys, time
+import signal, sys, time
 import numpy as np
 import crownshape
+# Python turns SIGINT into KeyboardInterrupt only if the signal was not ignored when it started;
+# a parent that ignores it (a background job of a shell without job control, nohup) would hand
+# that on, so the handler is put in place here, as an interactive session has it.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 rng = np.random.default_rng(3)
 kind = sys.argv[1]
 print("ready", flush=True)
