@@ -6,8 +6,13 @@
 use std::path::Path;
 
 use geo::orient::{Direction, Orient};
-use geo::{unary_union, Area, ConvexHull, Coord, LineString, MultiPoint, MultiPolygon, Polygon};
+use geo::{Area, ConvexHull, Coord, LineString, MultiPoint, MultiPolygon, Polygon};
 use glam::{DVec2, DVec3};
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::core::overlay_rule::OverlayRule;
+use i_overlay::core::solver::Solver;
+use i_overlay::float::overlay::FloatOverlay;
+use i_overlay::float::overlay::OverlayOptions;
 
 use crate::boundary::Mesh;
 use crate::output::{write_atomically, WriteError};
@@ -37,7 +42,10 @@ pub struct Diameters {
 impl Projection {
     /// The union of the projections of `mesh`'s triangles. For a closed mesh the triangles that
     /// face upward already cover the whole projection (a vertical line through it enters the
-    /// solid through one of them), so only those are united; they project counter-clockwise.
+    /// solid through one of them), so only those count; they project counter-clockwise. Their
+    /// union is the positive winding region of the boundary of the upward set ([`silhouette`]):
+    /// each upward triangle adds one to the winding number of the points it covers, the edges two
+    /// of them share cancel, so the clipping sees the silhouette's few edges, not every triangle.
     pub fn of_mesh(mesh: &Mesh) -> Projection {
         let origin = mesh
             .vertices
@@ -48,19 +56,37 @@ impl Projection {
             .iter()
             .map(|p| DVec2::new(p.x, p.y) - origin)
             .collect();
-        let triangles: Vec<Polygon<f64>> = mesh
-            .faces
-            .iter()
-            .filter_map(|f| {
-                let [a, b, c] = f.map(|v| flat[v as usize]);
-                ((b - a).perp_dot(c - a) > 0.0).then(|| {
-                    let ring = [a, b, c].map(|p| Coord { x: p.x, y: p.y });
-                    Polygon::new(LineString::from(ring.to_vec()), vec![])
-                })
+        let up = mesh.faces.iter().copied().filter(|f| {
+            let [a, b, c] = f.map(|v| flat[v as usize]);
+            (b - a).perp_dot(c - a) > 0.0
+        });
+        let loops: Vec<Vec<[f64; 2]>> = silhouette(up)
+            .into_iter()
+            .map(|l| l.iter().map(|&v| flat[v as usize].to_array()).collect())
+            .collect();
+        let shapes =
+            FloatOverlay::with_subj_custom(&loops, OverlayOptions::ogc(), Solver::default())
+                .overlay(OverlayRule::Subject, FillRule::Positive);
+        let ring = |c: Vec<[f64; 2]>| {
+            let mut coords: Vec<Coord<f64>> = c.into_iter().map(|[x, y]| Coord { x, y }).collect();
+            if let Some(&first) = coords.first() {
+                coords.push(first);
+            }
+            LineString::new(coords)
+        };
+        let local: MultiPolygon<f64> = shapes
+            .into_iter()
+            .filter(|shape| !shape.is_empty())
+            .map(|shape| {
+                let mut rings = shape.into_iter().map(ring);
+                let exterior = rings.next().unwrap_or_else(|| LineString::new(vec![]));
+                Polygon::new(exterior, rings.collect())
             })
             .collect();
-        let local = unary_union(&triangles).orient(Direction::Default);
-        Projection { origin, local }
+        Projection {
+            origin,
+            local: local.orient(Direction::Default),
+        }
     }
 
     /// The projection's area.
@@ -133,6 +159,65 @@ impl Projection {
     }
 }
 
+/// The boundary of a set of consistently oriented triangles, as closed loops of vertex ids: each
+/// edge counted once per triangle in its direction and negatively against it, the edges whose
+/// count is not zero kept that many times, then chained. The loops are a function of the set of
+/// triangles (the edges are sorted before they are chained), whatever order they come in; every
+/// vertex has as many kept edges leaving as entering, so the chaining always closes.
+fn silhouette(triangles: impl Iterator<Item = [u32; 3]>) -> Vec<Vec<u32>> {
+    let mut signed: Vec<(u32, u32, bool)> = Vec::new();
+    for [a, b, c] in triangles {
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            signed.push((p.min(q), p.max(q), p < q));
+        }
+    }
+    signed.sort_unstable();
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    for run in signed.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+        let (p, q, _) = run[0];
+        let net: i64 = run
+            .iter()
+            .map(|&(_, _, forward)| if forward { 1 } else { -1 })
+            .sum();
+        let edge = if net > 0 { (p, q) } else { (q, p) };
+        edges.extend(std::iter::repeat_n(edge, net.unsigned_abs() as usize));
+    }
+    edges.sort_unstable();
+    // The edges leaving vertex v start at edges[out(v)]; `cursor[v]` is the first of them not
+    // yet used (every edge before it is used).
+    let out = |v: u32| edges.partition_point(|e| e.0 < v);
+    let mut cursor: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    let mut used = vec![false; edges.len()];
+    let mut loops = Vec::new();
+    for k in 0..edges.len() {
+        if used[k] {
+            continue;
+        }
+        let start = edges[k].0;
+        let mut ring = Vec::new();
+        let mut at = k;
+        loop {
+            used[at] = true;
+            ring.push(edges[at].0);
+            let to = edges[at].1;
+            if to == start {
+                break;
+            }
+            // The next unused edge leaving `to`.
+            let c = cursor.entry(to).or_insert_with(|| out(to));
+            while *c < edges.len() && edges[*c].0 == to && used[*c] {
+                *c += 1;
+            }
+            if *c >= edges.len() || edges[*c].0 != to {
+                break; // unbalanced (not a boundary): keep what was chained
+            }
+            at = *c;
+        }
+        loops.push(ring);
+    }
+    loops
+}
+
 /// The largest pairwise distance of `hull`'s points, and their mean extent over
 /// [`DIRECTIONS`] directions.
 fn extents(hull: &[DVec2]) -> Diameters {
@@ -177,4 +262,103 @@ pub fn hull_area(points: &[DVec3]) -> f64 {
         .map(|p| geo::Point::new(p.x - first.x, p.y - first.y))
         .collect();
     flat.convex_hull().unsigned_area()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::SplitMix64;
+
+    /// The union of the upward triangles by `geo`'s own union of every one of them: what
+    /// [`Projection::of_mesh`] computed before it united the silhouette.
+    fn union_of_triangles(mesh: &Mesh, origin: DVec2) -> MultiPolygon<f64> {
+        let triangles: Vec<Polygon<f64>> = mesh
+            .faces
+            .iter()
+            .filter_map(|f| {
+                let [a, b, c] = f.map(|v| {
+                    let p = mesh.vertices[v as usize];
+                    DVec2::new(p.x, p.y) - origin
+                });
+                ((b - a).perp_dot(c - a) > 0.0).then(|| {
+                    let ring = [a, b, c].map(|p| Coord { x: p.x, y: p.y });
+                    Polygon::new(LineString::from(ring.to_vec()), vec![])
+                })
+            })
+            .collect();
+        geo::unary_union(&triangles)
+    }
+
+    #[test]
+    fn the_silhouette_unites_to_the_union_of_the_upward_triangles() {
+        // A solid torus lying flat (its projection is a ring, with a hole) and a heap of points
+        // (a crown whose upward faces overlap in projection where it folds).
+        let mut rng = SplitMix64(7);
+        let torus: Vec<DVec3> = std::iter::from_fn(|| Some((rng.unit_point() * 2.0 - 1.0) * 4.0))
+            .filter(|p| {
+                let ring = (p.x.hypot(p.y) - 3.0).hypot(p.z);
+                ring <= 1.0
+            })
+            .take(4000)
+            .collect();
+        let heap: Vec<DVec3> = (0..800).map(|_| rng.unit_point() * 5.0).collect();
+        for (name, points, holes) in [("torus", torus, Some(1)), ("heap", heap, None)] {
+            // The local method keeps the torus's hole open.
+            let params = crate::Params {
+                threads: 1,
+                report: false,
+                method: crate::Method::Local {
+                    options: crate::LocalOptions::default(),
+                    compare_global: false,
+                },
+                ..crate::Params::default()
+            };
+            let crown = crate::reconstruct(&points, &params).unwrap();
+            let mesh = crown.mesh();
+            let projection = Projection::of_mesh(mesh);
+            let expected = union_of_triangles(mesh, projection.origin);
+            let (got, want) = (projection.area(), expected.unsigned_area());
+            assert!(
+                (got - want).abs() <= 1e-9 * want,
+                "{name}: area {got} against {want}"
+            );
+            assert_eq!(projection.local.0.len(), expected.0.len(), "{name}");
+            if let Some(holes) = holes {
+                assert_eq!(projection.local.0.len(), 1, "{name}");
+                assert_eq!(projection.local.0[0].interiors().len(), holes, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_silhouette_of_loose_triangles_is_their_outline() {
+        let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        // Two upward triangles sharing an edge (a unit square), one downward one elsewhere.
+        let mesh = Mesh {
+            vertices: vec![
+                p(0.0, 0.0),
+                p(1.0, 0.0),
+                p(1.0, 1.0),
+                p(0.0, 1.0),
+                p(5.0, 5.0),
+            ],
+            faces: vec![[0, 1, 2], [0, 2, 3], [4, 1, 2]],
+            face_alpha: None,
+        };
+        let loops = silhouette(mesh.faces[..2].iter().copied());
+        assert_eq!(loops, vec![vec![0, 1, 2, 3]]);
+        let projection = Projection::of_mesh(&mesh);
+        assert!(
+            (projection.area() - 1.0).abs() < 1e-12,
+            "{}",
+            projection.area()
+        );
+        // An edge used twice the same way is kept twice: the chain is the sum of the boundaries.
+        assert_eq!(
+            silhouette([[0, 1, 2], [0, 1, 3]].into_iter())
+                .concat()
+                .len(),
+            6
+        );
+    }
 }
