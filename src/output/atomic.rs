@@ -67,11 +67,16 @@ fn remove_matching_then<T>(select: impl Fn(&Path) -> bool, then: impl FnOnce(usi
 /// [`WriteError::NoFileName`], [`WriteError::IsDirectory`], [`WriteError::MissingParent`] or
 /// [`WriteError::ParentNotDirectory`].
 pub fn check_target(path: &Path) -> Result<(), WriteError> {
-    check_target_parent(path).map(|_| ())
+    let (parent, _) = check_target_itself(path)?;
+    match parent_error(path, parent) {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
 }
 
-/// [`check_target`], returning the directory that will hold the temporary file.
-fn check_target_parent(path: &Path) -> Result<&Path, WriteError> {
+/// The checks of [`check_target`] on `path` itself (one `lstat`, and a `stat` only for a
+/// symbolic link): the directory that will hold the temporary file, and what is at `path` now.
+fn check_target_itself(path: &Path) -> Result<(&Path, Option<fs::Metadata>), WriteError> {
     let owned = || path.to_path_buf();
     let ends_in_separator = path
         .as_os_str()
@@ -84,21 +89,30 @@ fn check_target_parent(path: &Path) -> Result<&Path, WriteError> {
     if path.file_name().is_none() {
         return Err(WriteError::NoFileName { path: owned() });
     }
-    if fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+    let existing = fs::symlink_metadata(path).ok();
+    let is_dir = existing.as_ref().is_some_and(|m| {
+        m.is_dir() || (m.file_type().is_symlink() && fs::metadata(path).is_ok_and(|t| t.is_dir()))
+    });
+    if is_dir {
         return Err(WriteError::IsDirectory { path: owned() });
     }
     let parent = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    Ok((parent, existing))
+}
+
+/// Why `parent` cannot hold `path`'s temporary file, if it cannot: missing, or not a directory.
+fn parent_error(path: &Path, parent: &Path) -> Option<WriteError> {
     match fs::metadata(parent) {
-        Ok(m) if m.is_dir() => Ok(parent),
-        Ok(_) => Err(WriteError::ParentNotDirectory {
-            path: owned(),
+        Ok(m) if m.is_dir() => None,
+        Ok(_) => Some(WriteError::ParentNotDirectory {
+            path: path.to_path_buf(),
             parent: parent.to_path_buf(),
         }),
-        Err(_) => Err(WriteError::MissingParent {
-            path: owned(),
+        Err(_) => Some(WriteError::MissingParent {
+            path: path.to_path_buf(),
             parent: parent.to_path_buf(),
         }),
     }
@@ -150,11 +164,10 @@ pub fn write_atomically_with(
     sync: bool,
     f: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), WriteError> {
-    let dir = check_target_parent(path)?;
-    let old_permissions = fs::symlink_metadata(path)
-        .ok()
-        .filter(|m| m.is_file())
-        .map(|m| m.permissions());
+    // The parent directory is looked at only if the temporary file cannot be made in it: a
+    // forest writes thousands of files into one directory.
+    let (dir, existing) = check_target_itself(path)?;
+    let old_permissions = existing.filter(|m| m.is_file()).map(|m| m.permissions());
 
     let (file, temp) = {
         let mut list = in_flight();
@@ -191,25 +204,26 @@ pub fn write_atomically_with(
         // Best effort: failing to copy the mode is no reason to fail the write.
         let _ = fs::set_permissions(&guard.path, permissions);
     }
-    {
-        let mut list = in_flight();
-        if !list.contains(&guard.path) {
-            // Removed by `remove_temp_files_then`: the process is ending; do not rename.
-            guard.armed = false;
-            return Err(WriteError::Write {
-                path: path.to_path_buf(),
-                temp: guard.path.clone(),
-                source: io::Error::new(io::ErrorKind::Interrupted, "interrupted"),
-            });
-        }
-        fs::rename(&guard.path, path).map_err(|source| WriteError::Rename {
+    if !in_flight().contains(&guard.path) {
+        // Removed by `remove_temp_files_then`: the process is ending; do not rename.
+        guard.armed = false;
+        return Err(WriteError::Write {
             path: path.to_path_buf(),
             temp: guard.path.clone(),
-            source,
-        })?;
-        list.retain(|p| p != &guard.path);
-        guard.armed = false;
+            source: io::Error::new(io::ErrorKind::Interrupted, "interrupted"),
+        });
     }
+    // Renamed outside the registry's lock, which threads writing side by side would otherwise
+    // queue on. If `remove_temp_files_then` runs meanwhile, the rename is atomic either way: it
+    // finds the complete file renamed (and removes nothing), or removes it first (and the rename
+    // fails, leaving the target as it was).
+    fs::rename(&guard.path, path).map_err(|source| WriteError::Rename {
+        path: path.to_path_buf(),
+        temp: guard.path.clone(),
+        source,
+    })?;
+    in_flight().retain(|p| p != &guard.path);
+    guard.armed = false;
     if sync {
         sync_dir(dir);
     }
@@ -223,7 +237,8 @@ fn create_temp(
     counter: &AtomicU64,
 ) -> Result<(File, PathBuf), WriteError> {
     let name = target.file_name().unwrap_or(target.as_os_str());
-    let pid = std::process::id();
+    static PID: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    let pid = *PID.get_or_init(std::process::id);
     let mut attempt = 0;
     loop {
         let n = counter.fetch_add(1, Ordering::Relaxed);
@@ -238,11 +253,16 @@ fn create_temp(
                 attempt += 1;
             }
             Err(source) => {
-                return Err(WriteError::CreateTemp {
+                // A missing or wrong parent, named as such.
+                let kind = source.kind();
+                let parent = matches!(kind, io::ErrorKind::NotFound | io::ErrorKind::NotADirectory)
+                    .then(|| parent_error(target, dir))
+                    .flatten();
+                return Err(parent.unwrap_or(WriteError::CreateTemp {
                     path: target.to_path_buf(),
                     temp,
                     source,
-                })
+                }));
             }
         }
     }
@@ -518,10 +538,19 @@ mod tests {
     #[test]
     fn create_temp_gives_up_with_a_named_error() {
         let dir = tempfile::tempdir().expect("tempdir");
-        let target = dir.path().join("missing").join("t.ply");
-        let err = create_temp(&target, &dir.path().join("missing"), &AtomicU64::new(0))
-            .expect_err("no dir");
+        // Every name it may try is taken.
+        let target = dir.path().join("t.ply");
+        for n in 0..TEMP_ATTEMPTS {
+            let squatter = format!(".t.ply.crownshape-{}-{n}.tmp", std::process::id());
+            fs::write(dir.path().join(squatter), b"taken").expect("seed");
+        }
+        let err = create_temp(&target, dir.path(), &AtomicU64::new(0)).expect_err("all taken");
         assert!(matches!(err, WriteError::CreateTemp { .. }), "{err:?}");
+        // A folder that is not there is named as the missing parent.
+        let missing = dir.path().join("missing");
+        let err =
+            create_temp(&missing.join("t.ply"), &missing, &AtomicU64::new(0)).expect_err("no dir");
+        assert!(matches!(err, WriteError::MissingParent { .. }), "{err:?}");
     }
 
     #[cfg(unix)]
