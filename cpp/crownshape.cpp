@@ -269,8 +269,12 @@ class CellRuns {
     std::sort(runs_.begin(), runs_.end(),
               [](const Run& x, const Run& y) { return x.begin < y.begin; });
     if (runs_.empty()) return;
-    // A table over the span of the runs, in pages of 4 KiB (larger if the span is much larger
-    // than the cells): the first run ending after each page's start.
+    // A table over the span of the runs: the first run ending after each page's start. The
+    // pages are about a cell's size, so a lookup scans one or two runs (CGAL's free slots cut a
+    // small triangulation's blocks into many: 144 runs for 793 cells, on average over the
+    // lidR plot's trees, so pages of 4 KiB held about ten); from a million cells on, 4 KiB, so
+    // the table stays small beside the cells. Larger if the span is much larger than the cells.
+    page_bits_ = cells_ < (1u << 20) ? kSmallPageBits : kLargePageBits;
     base_ = runs_.front().begin;
     const std::uintptr_t span = end_of(runs_.back()) - base_;
     while ((span >> page_bits_) > 2 * static_cast<std::size_t>(cells_) + 1024) ++page_bits_;
@@ -324,7 +328,8 @@ class CellRuns {
   std::vector<Run> runs_, finite_;
   Index cells_ = 0;
   std::uintptr_t base_ = 0;
-  int page_bits_ = 12;
+  static constexpr int kSmallPageBits = 6, kLargePageBits = 12;
+  int page_bits_ = kLargePageBits;
   std::vector<Index> page_run_;
 };
 
