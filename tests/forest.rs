@@ -608,31 +608,48 @@ fn files_are_read_side_by_side_and_the_first_bad_one_is_named_whatever_the_threa
     }
 }
 
-/// The forest reads a plot once for its points and ids (`read_points_and_ids`); that read gives
-/// what the two separate readers give, for a LAZ plot and for a text plot of the same trees.
+/// The forest reads a plot once for its points and ids (`read_points_and_ids`): its points are
+/// what the points' reader gives, its ids are lidR's (one per point, 8,296 with no tree, 205
+/// trees), by the usual name or by name, and a text plot of the same trees gives the same ids.
 #[test]
-fn one_read_for_points_and_ids_gives_what_the_two_readers_give() {
+fn one_read_for_points_and_ids_gives_the_points_and_lidrs_ids() {
     let Some(lines) = plot_lines() else { return };
     let laz = common::data::scan("lidr_mixedconifer_als_plot.laz").unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (cloud, ids) = crownshape::points::read_points_and_ids(&laz, None).unwrap();
+    let ids = ids.unwrap();
+    let alone = crownshape::points::read_points_any_shape(&laz).unwrap();
+    assert_eq!(cloud.points, alone.points);
+    assert_eq!(cloud.classes, alone.classes);
+    assert_eq!(ids.attribute, "treeID");
+    assert_eq!(ids.values.len(), 37_657);
+    assert_eq!(ids.values.iter().filter(|v| v.is_nan()).count(), 8_296);
+    let trees: std::collections::BTreeSet<u64> = ids
+        .values
+        .iter()
+        .filter(|v| !v.is_nan())
+        .map(|v| v.to_bits())
+        .collect();
+    assert_eq!(trees.len(), 205);
+    let (_, by_name) = crownshape::points::read_points_and_ids(&laz, Some("treeID")).unwrap();
+    assert_eq!(bits(&by_name.unwrap().values), bits(&ids.values));
+    // The text plot holds the points that have a tree, ground out, in file order.
     let dir = tempfile::tempdir().unwrap();
     let text = dir.path().join("plot.txt");
     write_text(&text, &lines);
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-    for (path, name) in [
-        (&laz, None),
-        (&laz, Some("treeID")),
-        (&text, Some("treeID")),
-    ] {
-        let (cloud, ids) = crownshape::points::read_points_and_ids(path, name).unwrap();
-        let ids = ids.unwrap();
-        let alone = crownshape::points::read_points_any_shape(path).unwrap();
-        let ids_alone = crownshape::points::ids::read_tree_ids(path, name).unwrap();
-        assert_eq!(cloud.points, alone.points, "{}", path.display());
-        assert_eq!(cloud.classes, alone.classes);
-        assert_eq!(ids.attribute, ids_alone.attribute);
-        assert_eq!(bits(&ids.values), bits(&ids_alone.values));
-        assert_eq!(ids.values.len(), cloud.points.len());
-    }
+    let (text_cloud, text_ids) =
+        crownshape::points::read_points_and_ids(&text, Some("treeID")).unwrap();
+    let text_ids = text_ids.unwrap();
+    assert_eq!(text_ids.values.len(), text_cloud.points.len());
+    let classes = cloud.classes.as_ref().unwrap();
+    let kept: Vec<f64> = ids
+        .values
+        .iter()
+        .zip(classes)
+        .filter(|(v, &c)| !v.is_nan() && c != 2)
+        .map(|(v, _)| *v)
+        .collect();
+    assert_eq!(bits(&text_ids.values), bits(&kept));
     // An attribute the file does not have: the points are read, the ids' error names it.
     let (cloud, ids) = crownshape::points::read_points_and_ids(&laz, Some("stem")).unwrap();
     assert!(!cloud.points.is_empty());

@@ -73,26 +73,13 @@ pub fn is_no_tree(v: f64) -> bool {
 }
 
 /// Read the tree ids of `path` from the attribute `name`, or from the first of [`USUAL_NAMES`]
-/// the file has.
+/// the file has: [`super::read_points_and_ids`]'s ids, so the points are read and checked too.
 ///
 /// # Errors
-/// [`IdError`], naming the file and listing its attributes when the one asked for is missing.
+/// [`IdError`], naming the file and listing its attributes when the one asked for is missing;
+/// [`IdError::Read`] when the points cannot be read.
 pub fn read_tree_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError> {
-    let format = Format::from_path(path).ok_or_else(|| ReadError::UnsupportedExtension {
-        path: path.to_path_buf(),
-        extension: path.extension().map(|e| e.to_string_lossy().into_owned()),
-    })?;
-    match format {
-        Format::Las | Format::Laz => las_ids(path, name),
-        Format::Text => {
-            let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
-            text_ids(path, &bytes, name)
-        }
-        Format::Ply => {
-            let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
-            ply_ids(path, &bytes, name)
-        }
-    }
+    super::read_points_and_ids(path, name)?.1
 }
 
 /// The tree ids of a text or PLY file's contents already read (the points' reader has them).
@@ -266,27 +253,6 @@ impl ExtraDim {
             v
         }
     }
-}
-
-fn las_ids(path: &Path, name: Option<&str>) -> Result<TreeIds, IdError> {
-    let las_error = |source| ReadError::Las {
-        path: path.to_path_buf(),
-        point: None,
-        source,
-    };
-    let mut reader = las::Reader::from_path(path).map_err(las_error)?;
-    let header = reader.header().clone();
-    let column = LasIdColumn::choose(path, &header, name)?;
-    let mut values = Vec::with_capacity(usize::try_from(header.number_of_points()).unwrap_or(0));
-    let mut batch = las::PointDataBuilder::new().for_header(&header).build();
-    loop {
-        let n = reader.fill_points(65_536, &mut batch).map_err(las_error)?;
-        if n == 0 {
-            break;
-        }
-        column.extend(&batch, &mut values);
-    }
-    Ok(column.finish(values))
 }
 
 /// Where a LAS file's tree ids are, chosen from its header: an extra-bytes dimension, or

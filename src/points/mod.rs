@@ -124,8 +124,9 @@ pub fn read_points_any_shape(path: &Path) -> Result<Cloud, ReadError> {
 }
 
 /// Reads a segmented plot: its points as [`read_points_any_shape`] reads them, and its tree ids
-/// as [`ids::read_tree_ids`] reads them, from one read of the file (a LAS or LAZ file is decoded
-/// once for both). The ids' error, if any, is the second value: the points were read.
+/// from the attribute `tree_id` (or the first of [`ids::USUAL_NAMES`] the file has), from one
+/// read of the file (a LAS or LAZ file is decoded once for both). The ids' error, if any, is the
+/// second value: the points were read.
 ///
 /// # Errors
 ///
@@ -135,7 +136,14 @@ pub fn read_points_and_ids(
     tree_id: Option<&str>,
 ) -> Result<(Cloud, Result<ids::TreeIds, ids::IdError>), ReadError> {
     let (cloud, ids) = read_checked(path, false, Some(tree_id))?;
-    let ids = ids.unwrap_or_else(|| ids::read_tree_ids(path, tree_id));
+    // Every reader gives the ids it is asked for; none would be an attribute not found.
+    let ids = ids.unwrap_or_else(|| {
+        Err(ids::IdError::NoAttribute {
+            path: path.to_path_buf(),
+            name: tree_id.map(str::to_string),
+            available: Vec::new(),
+        })
+    });
     Ok((cloud, ids))
 }
 
@@ -168,10 +176,11 @@ pub fn check_points(name: &Path, points: &[DVec3], whole: bool) -> Result<(), Re
     }
 }
 
-/// The points of `path` and, with `tree_ids` `Some(name)`, its tree ids read from the same
-/// bytes or decoded batches.
+/// The tree ids a read gives beside the points, when asked for.
 type WithIds = Option<Result<ids::TreeIds, ids::IdError>>;
 
+/// The points of `path` and, with `tree_ids` `Some(name)`, its tree ids read from the same
+/// bytes or decoded batches; with `whole_cloud`, the checks of a single crown's cloud.
 fn read_checked(
     path: &Path,
     whole_cloud: bool,
