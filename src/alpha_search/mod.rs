@@ -365,8 +365,6 @@ pub fn covering_alpha(complex: &Complex, radii: &Radii) -> f64 {
         .reduce(|| 0.0, f64::max)
 }
 
-/// The smallest circumradius among the cells around vertex `v`: the alpha from which `v` is on
-/// an interior cell.
 /// The points the covering alpha waits for: the input indices (ascending, duplicates included)
 /// of the points whose smallest surrounding cell radius is the covering alpha, the last points
 /// to become covered as alpha grows. Below the covering alpha they lie outside every interior
@@ -391,6 +389,8 @@ pub fn last_covered(t: &Triangulation, complex: &Complex, radii: &Radii) -> (f64
     (alpha, points)
 }
 
+/// The smallest circumradius among the cells around vertex `v`: the alpha from which `v` is on
+/// an interior cell.
 pub(crate) fn smallest_radius_around(complex: &Complex, radii: &Radii, v: u32) -> f64 {
     complex
         .star(v)
