@@ -127,7 +127,10 @@ pub use lod::{reconstruct_lod, reconstruct_lod_points, MAX_LEVELS};
 pub use manifold::{Defect, ManifoldCounts, ManifoldReport};
 pub use metrics::{Metrics, Projection};
 pub use output::{read_mesh, MeshFormat, MeshReadError, WriteOptions};
-pub use params::{Cancel, Method, Params, ParamsError, Progress, ProgressFn, Stage};
+pub use params::{
+    Cancel, Method, MethodOptions, MisplacedOption, Params, ParamsError, Progress, ProgressFn,
+    Stage,
+};
 pub use pipeline::Search;
 pub use points::{Cloud, Format};
 pub use report::{LocalReport, Report, SearchReport};

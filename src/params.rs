@@ -57,6 +57,106 @@ impl Default for Method {
     }
 }
 
+/// Every option of either method, flat and unset by default, as a command line or a binding
+/// takes them. [`MethodOptions::method`] checks that each option given belongs to the method
+/// chosen and builds the [`Method`]: the one rule the command line and the Python package follow.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MethodOptions {
+    /// The local method; otherwise the global one.
+    pub local: bool,
+    /// Global: this alpha, and no search.
+    pub alpha: Option<f64>,
+    /// Global: the paper's bisection instead of the exact search (the option `search`).
+    pub bisect: bool,
+    /// Global: a valid crown is one component.
+    pub single_component: bool,
+    /// Local: the starting radius, instead of [`Alpha0::DEFAULT`]'s rule.
+    pub alpha0: Option<f64>,
+    /// Local: [`LocalOptions::keep_cavities`].
+    pub keep_cavities: bool,
+    /// Local: not [`LocalOptions::shrink`].
+    pub no_shrink: bool,
+    /// Local: [`LocalOptions::carve`].
+    pub carve: bool,
+    /// Local: also run the global method's exact search, for the report's comparison.
+    pub compare_global: bool,
+}
+
+/// An option given with the method it does not belong to ([`MethodOptions::method`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("{option} applies to the {method} method")]
+pub struct MisplacedOption {
+    /// The option, by its field name in [`MethodOptions`] (`search` for `bisect`).
+    pub option: &'static str,
+    /// The method it belongs to: `global` or `local`.
+    pub method: &'static str,
+}
+
+impl MethodOptions {
+    /// The method these options name.
+    ///
+    /// # Errors
+    /// [`MisplacedOption`] for the first option given that belongs to the other method.
+    ///
+    /// ```
+    /// use crownshape::{MethodOptions, Method};
+    /// let local = MethodOptions { local: true, alpha0: Some(0.3), ..MethodOptions::default() };
+    /// assert!(matches!(local.method(), Ok(Method::Local { .. })));
+    /// let e = MethodOptions { alpha0: Some(0.3), ..MethodOptions::default() }.method();
+    /// assert_eq!(e.unwrap_err().to_string(), "alpha0 applies to the local method");
+    /// ```
+    pub fn method(&self) -> Result<Method, MisplacedOption> {
+        let misplaced = |options: &[(bool, &'static str)], method: &'static str| match options
+            .iter()
+            .find(|(given, _)| *given)
+        {
+            Some(&(_, option)) => Err(MisplacedOption { option, method }),
+            None => Ok(()),
+        };
+        if self.local {
+            misplaced(
+                &[
+                    (self.alpha.is_some(), "alpha"),
+                    (self.bisect, "search"),
+                    (self.single_component, "single_component"),
+                ],
+                "global",
+            )?;
+            Ok(Method::Local {
+                options: LocalOptions {
+                    alpha0: self.alpha0.map_or(Alpha0::DEFAULT, Alpha0::Given),
+                    keep_cavities: self.keep_cavities,
+                    shrink: !self.no_shrink,
+                    carve: self.carve,
+                    ..LocalOptions::default()
+                },
+                compare_global: self.compare_global,
+            })
+        } else {
+            misplaced(
+                &[
+                    (self.alpha0.is_some(), "alpha0"),
+                    (self.keep_cavities, "keep_cavities"),
+                    (self.no_shrink, "no_shrink"),
+                    (self.carve, "carve"),
+                ],
+                "local",
+            )?;
+            let search = match (self.alpha, self.bisect) {
+                (Some(alpha), _) => Search::Fixed(alpha),
+                (None, false) => Search::Exact,
+                (None, true) => Search::Bisect,
+            };
+            Ok(Method::Global {
+                search,
+                criterion: Criterion {
+                    single_component: self.single_component,
+                },
+            })
+        }
+    }
+}
+
 /// What happens, reported to a [`Params::progress`] callback.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
@@ -357,5 +457,107 @@ mod tests {
                 Err(ParamsError::Alpha0Rule(bad))
             );
         }
+    }
+
+    #[test]
+    fn method_options_belong_to_their_method() {
+        let global = MethodOptions::default();
+        let local = MethodOptions {
+            local: true,
+            ..global
+        };
+        let cases: [(MethodOptions, &str, &str); 7] = [
+            (
+                MethodOptions {
+                    alpha: Some(1.0),
+                    ..local
+                },
+                "alpha",
+                "global",
+            ),
+            (
+                MethodOptions {
+                    bisect: true,
+                    ..local
+                },
+                "search",
+                "global",
+            ),
+            (
+                MethodOptions {
+                    single_component: true,
+                    ..local
+                },
+                "single_component",
+                "global",
+            ),
+            (
+                MethodOptions {
+                    alpha0: Some(1.0),
+                    ..global
+                },
+                "alpha0",
+                "local",
+            ),
+            (
+                MethodOptions {
+                    keep_cavities: true,
+                    ..global
+                },
+                "keep_cavities",
+                "local",
+            ),
+            (
+                MethodOptions {
+                    no_shrink: true,
+                    ..global
+                },
+                "no_shrink",
+                "local",
+            ),
+            (
+                MethodOptions {
+                    carve: true,
+                    ..global
+                },
+                "carve",
+                "local",
+            ),
+        ];
+        for (options, option, method) in cases {
+            assert_eq!(options.method(), Err(MisplacedOption { option, method }));
+        }
+        let fixed = MethodOptions {
+            alpha: Some(2.0),
+            bisect: true,
+            single_component: true,
+            ..global
+        };
+        assert_eq!(
+            fixed.method(),
+            Ok(Method::Global {
+                search: Search::Fixed(2.0),
+                criterion: Criterion {
+                    single_component: true
+                },
+            })
+        );
+        let repair = MethodOptions {
+            alpha0: Some(0.5),
+            no_shrink: true,
+            carve: true,
+            compare_global: true,
+            ..local
+        };
+        let Ok(Method::Local {
+            options,
+            compare_global,
+        }) = repair.method()
+        else {
+            panic!("not local: {:?}", repair.method());
+        };
+        assert_eq!(options.alpha0, Alpha0::Given(0.5));
+        assert!(!options.shrink && options.carve && !options.keep_cavities && compare_global);
+        assert_eq!(global.method(), Ok(Method::GLOBAL));
     }
 }

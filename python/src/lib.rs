@@ -17,8 +17,8 @@ use crownshape::forest::{from_points, grow, Grown};
 use crownshape::points::check_points;
 use crownshape::points::ids::IdError;
 use crownshape::{
-    Alpha0, Backend, Cancel, Criterion, CrownBase, DVec3, Error, LocalOptions, Method, Outliers,
-    Params, Search, Selection, WriteOptions,
+    Backend, Cancel, CrownBase, DVec3, Error, Method, MethodOptions, Outliers, Params, Selection,
+    WriteOptions,
 };
 use numpy::ndarray::Array2;
 use numpy::{
@@ -152,49 +152,37 @@ fn params(
     let backend = backend
         .parse::<Backend>()
         .map_err(|e| input_error(e.to_string()))?;
-    let method = match method {
-        "global" => {
-            if alpha0.is_some() {
-                return Err(input_error("alpha0 applies to method='local'"));
-            }
-            let search = match (alpha, search) {
-                (Some(alpha), _) => Search::Fixed(alpha),
-                (None, "exact") => Search::Exact,
-                (None, "bisect") => Search::Bisect,
-                (None, other) => {
-                    return Err(input_error(format!(
-                        "search must be 'exact' or 'bisect', not {other:?}"
-                    )))
-                }
-            };
-            Method::Global {
-                search,
-                criterion: Criterion::default(),
-            }
-        }
-        "local" => {
-            if alpha.is_some() {
-                return Err(input_error("alpha applies to method='global'"));
-            }
-            if search != "exact" {
-                return Err(input_error("search applies to method='global'"));
-            }
-            Method::Local {
-                options: LocalOptions {
-                    alpha0: alpha0.map_or(Alpha0::DEFAULT, Alpha0::Given),
-                    ..LocalOptions::default()
-                },
-                // As the command line: the report's comparison with the global crown (the
-                // forest turns it off, as its command does).
-                compare_global: true,
-            }
-        }
+    let local = match method {
+        "global" => false,
+        "local" => true,
         other => {
             return Err(input_error(format!(
                 "method must be 'global' or 'local', not {other:?}"
             )))
         }
     };
+    let bisect = match search {
+        "exact" => false,
+        "bisect" => true,
+        other => {
+            return Err(input_error(format!(
+                "search must be 'exact' or 'bisect', not {other:?}"
+            )))
+        }
+    };
+    // The library's rule of which option belongs to which method, as the command line's.
+    let method = MethodOptions {
+        local,
+        alpha,
+        bisect,
+        alpha0,
+        // As the command line: the report's comparison with the global crown (the forest turns
+        // it off, as its command does).
+        compare_global: true,
+        ..MethodOptions::default()
+    }
+    .method()
+    .map_err(|e| input_error(format!("{} applies to method='{}'", e.option, e.method)))?;
     // The library's spelling, as the command line's `--crown-base`: 'auto', 'none' or a height
     // (also as a string, "2.5"); a number is a height, checked by `Params::validate`.
     let crown_base = match crown_base {

@@ -9,8 +9,8 @@ use anyhow::{bail, Result};
 
 use crownshape::output::{check_target, Colouring, Look, MeshFormat, PointFormat};
 use crownshape::{
-    reconstruct_cloud, Alpha0, Classes, Criterion, Crown, LocalOptions, Method, Outliers, Params,
-    ParamsError, Search, Selection, WriteOptions,
+    reconstruct_cloud, Classes, Crown, Method, MethodOptions, Outliers, Params, ParamsError,
+    Selection, WriteOptions,
 };
 
 use super::args::{MethodArg, MethodArgs, ReconstructArgs, SearchArg, SelectionArgs};
@@ -142,55 +142,21 @@ fn default_output(input: &Path) -> PathBuf {
 
 /// The method's flags, refused where they belong to the other method.
 pub(super) fn method(a: &MethodArgs) -> Result<Method> {
-    let misplaced = |flags: &[(bool, &str)], method: &str| -> Result<()> {
-        match flags.iter().find(|(given, _)| *given) {
-            Some((_, name)) => bail!(UsageError(format!("{name} applies to --method {method}"))),
-            None => Ok(()),
-        }
+    let options = MethodOptions {
+        local: a.method == MethodArg::Local,
+        alpha: a.alpha,
+        bisect: a.search == SearchArg::Bisect,
+        single_component: a.single_component,
+        alpha0: a.alpha0,
+        keep_cavities: a.keep_cavities,
+        no_shrink: a.no_shrink,
+        carve: a.carve,
+        compare_global: true,
     };
-    match a.method {
-        MethodArg::Global => {
-            misplaced(
-                &[
-                    (a.alpha0.is_some(), "--alpha0"),
-                    (a.keep_cavities, "--keep-cavities"),
-                    (a.no_shrink, "--no-shrink"),
-                    (a.carve, "--carve"),
-                ],
-                "local",
-            )?;
-            let search = match (a.alpha, a.search) {
-                (Some(alpha), _) => Search::Fixed(alpha),
-                (None, SearchArg::Exact) => Search::Exact,
-                (None, SearchArg::Bisect) => Search::Bisect,
-            };
-            let criterion = Criterion {
-                single_component: a.single_component,
-            };
-            Ok(Method::Global { search, criterion })
-        }
-        MethodArg::Local => {
-            misplaced(
-                &[
-                    (a.alpha.is_some(), "--alpha"),
-                    (a.search != SearchArg::Exact, "--search"),
-                    (a.single_component, "--single-component"),
-                ],
-                "global",
-            )?;
-            let options = LocalOptions {
-                alpha0: a.alpha0.map_or(Alpha0::DEFAULT, Alpha0::Given),
-                keep_cavities: a.keep_cavities,
-                shrink: !a.no_shrink,
-                carve: a.carve,
-                ..LocalOptions::default()
-            };
-            Ok(Method::Local {
-                options,
-                compare_global: true,
-            })
-        }
-    }
+    options.method().map_err(|e| {
+        let flag = e.option.replace('_', "-");
+        UsageError(format!("--{flag} applies to --method {}", e.method)).into()
+    })
 }
 
 /// The arguments as checked parameters.
