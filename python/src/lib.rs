@@ -135,6 +135,18 @@ fn as_points<'a>(array: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [DVec3]> 
         .map_err(|e| input_error(format!("points cannot be read as (x, y, z) triples: {e}")))
 }
 
+/// Whether `value` is the second of the two `names` the option `what` takes (false for the
+/// first); an input error for any other value.
+fn one_of(what: &str, value: &str, names: [&str; 2]) -> PyResult<bool> {
+    match names.iter().position(|&n| n == value) {
+        Some(k) => Ok(k == 1),
+        None => Err(input_error(format!(
+            "{what} must be '{}' or '{}', not {value:?}",
+            names[0], names[1]
+        ))),
+    }
+}
+
 /// The keyword options shared by `reconstruct` and `forest`, as the library's parameters, with
 /// the command line's rules (an option of the other method is refused).
 #[allow(clippy::too_many_arguments)]
@@ -152,24 +164,8 @@ fn params(
     let backend = backend
         .parse::<Backend>()
         .map_err(|e| input_error(e.to_string()))?;
-    let local = match method {
-        "global" => false,
-        "local" => true,
-        other => {
-            return Err(input_error(format!(
-                "method must be 'global' or 'local', not {other:?}"
-            )))
-        }
-    };
-    let bisect = match search {
-        "exact" => false,
-        "bisect" => true,
-        other => {
-            return Err(input_error(format!(
-                "search must be 'exact' or 'bisect', not {other:?}"
-            )))
-        }
-    };
+    let local = one_of("method", method, ["global", "local"])?;
+    let bisect = one_of("search", search, ["exact", "bisect"])?;
     // The library's rule of which option belongs to which method, as the command line's.
     let method = MethodOptions {
         local,

@@ -74,13 +74,13 @@ impl Projection {
             }
             LineString::new(coords)
         };
+        // Each shape: its outer ring, then its holes.
         let local: MultiPolygon<f64> = shapes
             .into_iter()
-            .filter(|shape| !shape.is_empty())
-            .map(|shape| {
+            .filter_map(|shape| {
                 let mut rings = shape.into_iter().map(ring);
-                let exterior = rings.next().unwrap_or_else(|| LineString::new(vec![]));
-                Polygon::new(exterior, rings.collect())
+                let exterior = rings.next()?;
+                Some(Polygon::new(exterior, rings.collect()))
             })
             .collect();
         Projection {
@@ -183,10 +183,16 @@ fn silhouette(triangles: impl Iterator<Item = [u32; 3]>) -> Vec<Vec<u32>> {
         edges.extend(std::iter::repeat_n(edge, net.unsigned_abs() as usize));
     }
     edges.sort_unstable();
-    // The edges leaving vertex v start at edges[out(v)]; `cursor[v]` is the first of them not
-    // yet used (every edge before it is used).
-    let out = |v: u32| edges.partition_point(|e| e.0 < v);
-    let mut cursor: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+    // `cursor[v]`: where the edges leaving vertex v start, then the first of them not yet used
+    // (every edge of v's before it is used).
+    let vertices = edges
+        .iter()
+        .map(|e| e.0.max(e.1) as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut cursor: Vec<usize> = (0..vertices)
+        .map(|v| edges.partition_point(|e| (e.0 as usize) < v))
+        .collect();
     let mut used = vec![false; edges.len()];
     let mut loops = Vec::new();
     for k in 0..edges.len() {
@@ -204,7 +210,7 @@ fn silhouette(triangles: impl Iterator<Item = [u32; 3]>) -> Vec<Vec<u32>> {
                 break;
             }
             // The next unused edge leaving `to`.
-            let c = cursor.entry(to).or_insert_with(|| out(to));
+            let c = &mut cursor[to as usize];
             while *c < edges.len() && edges[*c].0 == to && used[*c] {
                 *c += 1;
             }
