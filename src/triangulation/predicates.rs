@@ -73,6 +73,53 @@ pub fn side_of_sphere(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, q: DVec3) -> S
 /// exactly on the sphere.
 #[inline]
 pub fn side_of_positive_sphere(p: &[DVec3; 4], q: DVec3) -> SphereSide {
+    match filtered_insphere(p, q) {
+        Some(det) if det < 0.0 => SphereSide::Inside,
+        Some(_) => SphereSide::Outside,
+        None => exact_side_of_positive_sphere(p, q),
+    }
+}
+
+/// Relative error bound of Shewchuk's insphere determinant in doubles, `(16 + 224 eps) eps` with
+/// `eps = 2^-53`, taken over its permanent (Shewchuk 1997, `isperrboundA`).
+const INSPHERE_ERROR: f64 = (16.0 + 224.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+/// A bound of the permanent by the largest difference `m`: four lifts of at most `3 m^2`, each
+/// times a 3x3 minor whose permanent is at most `6 m^3`, so `72 m^5`; 73 covers the rounding of
+/// `m^5` and of the product.
+const PERMANENT_PER_M5: f64 = 73.0;
+/// Below this largest difference the filter could see underflowed products: it declines.
+const FILTER_MIN_M: f64 = 1e-50;
+
+/// Shewchuk's insphere determinant of `p` and `q` in doubles, when its sign is certain: `|det|`
+/// above a bound of its rounding error (Shewchuk's relative bound over a bound of the permanent
+/// by the largest coordinate difference, a semi-static filter). `None` when the sign is not
+/// certain (or the bound overflows); the caller then takes the exact determinant. Negative is
+/// inside for a CGAL-positive cell.
+#[inline]
+fn filtered_insphere(p: &[DVec3; 4], q: DVec3) -> Option<f64> {
+    let [a, b, c, d] = p.map(|x| x - q);
+    let m = a.abs().max(b.abs()).max(c.abs()).max(d.abs()).max_element();
+    let ab = a.x * b.y - b.x * a.y;
+    let bc = b.x * c.y - c.x * b.y;
+    let cd = c.x * d.y - d.x * c.y;
+    let da = d.x * a.y - a.x * d.y;
+    let ac = a.x * c.y - c.x * a.y;
+    let bd = b.x * d.y - d.x * b.y;
+    let abc = a.z * bc - b.z * ac + c.z * ab;
+    let bcd = b.z * cd - c.z * bd + d.z * bc;
+    let cda = c.z * da + d.z * ac + a.z * cd;
+    let dab = d.z * ab + a.z * bd + b.z * da;
+    let det = (d.length_squared() * abc - c.length_squared() * dab)
+        + (b.length_squared() * cda - a.length_squared() * bcd);
+    let m2 = m * m;
+    let bound = INSPHERE_ERROR * PERMANENT_PER_M5 * (m2 * m2 * m);
+    (m >= FILTER_MIN_M && det.abs() > bound && bound.is_finite()).then_some(det)
+}
+
+/// [`side_of_positive_sphere`] by the exact determinant alone.
+#[cold]
+#[inline(never)]
+fn exact_side_of_positive_sphere(p: &[DVec3; 4], q: DVec3) -> SphereSide {
     // A CGAL-positive cell is negative for Shewchuk's orient3d, so its insphere is negative inside.
     let det = robust::insphere(coord(p[0]), coord(p[1]), coord(p[2]), coord(p[3]), coord(q));
     if det < 0.0 {
@@ -272,6 +319,69 @@ mod tests {
             assert_eq!(side_of_sphere(O, a, b, Z, outside), SphereSide::Outside);
             assert_eq!(side_of_sphere(O, a, b, Z, on), SphereSide::On);
         }
+    }
+
+    /// The filter never answers against the exact determinant, and declines on the sphere: random
+    /// cells, points on the sphere of lattice points `|p| = 5` (exactly cospherical), and those
+    /// points moved by one ulp, at scales from 1e-20 to 1e40 and far from the origin.
+    #[test]
+    fn filtered_insphere_agrees_with_the_exact_sign() {
+        let on_sphere = [
+            DVec3::new(5.0, 0.0, 0.0),
+            DVec3::new(0.0, 3.0, 4.0),
+            DVec3::new(-3.0, 0.0, 4.0),
+            DVec3::new(0.0, -4.0, -3.0),
+            DVec3::new(4.0, 3.0, 0.0),
+            DVec3::new(-4.0, 0.0, -3.0),
+        ];
+        let ulp =
+            |x: f64, up: bool| f64::from_bits(if up { x.to_bits() + 1 } else { x.to_bits() - 1 });
+        let mut rng = crate::synthetic::SplitMix64(11);
+        let (mut checked, mut declined) = (0, 0);
+        for scale in [1e-20, 1e-3, 1.0, 7.3, 1e6, 1e40] {
+            for offset in [DVec3::ZERO, DVec3::new(4.5e5, 5.3e6, 120.0)] {
+                let mut cells: Vec<([DVec3; 4], DVec3)> = Vec::new();
+                for _ in 0..200 {
+                    let pts = rng.unit_cube(5);
+                    cells.push(([pts[0], pts[1], pts[2], pts[3]], pts[4]));
+                }
+                let s = |p: DVec3| p * scale + offset;
+                let [a, b, c, d, e, f] = on_sphere.map(s);
+                for q in [
+                    e,
+                    f,
+                    DVec3::new(e.x, e.y, ulp(e.z, true)),
+                    DVec3::new(ulp(f.x, false), f.y, f.z),
+                ] {
+                    cells.push(([a, b, c, d], q));
+                }
+                for (mut p, q) in cells {
+                    if orientation(p[0], p[1], p[2], p[3]) == Orientation::Negative {
+                        p.swap(0, 1);
+                    }
+                    if orientation(p[0], p[1], p[2], p[3]) != Orientation::Positive {
+                        continue;
+                    }
+                    let exact = exact_side_of_positive_sphere(&p, q);
+                    assert_eq!(side_of_positive_sphere(&p, q), exact, "{p:?} {q:?}");
+                    match filtered_insphere(&p, q) {
+                        Some(det) => assert_eq!(det < 0.0, exact == SphereSide::Inside),
+                        None => declined += 1,
+                    }
+                    if exact == SphereSide::On {
+                        assert!(filtered_insphere(&p, q).is_none());
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 2000, "{checked}");
+        // Most of the 48 queries on or next to a sphere decline (35 did when this was written),
+        // the 2,400 random ones almost never.
+        assert!(
+            (24..100).contains(&declined),
+            "{declined} of {checked} declined"
+        );
     }
 
     /// CGAL's finite cells are positive in CGAL's sense: check our convention against its output.

@@ -41,6 +41,7 @@ pub fn squared_circumradii(
 ) -> Vec<f64> {
     cells
         .par_iter()
+        .with_min_len(1 << 12)
         .map(|c| squared_circumradius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
         .collect()
 }

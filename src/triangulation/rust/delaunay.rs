@@ -13,7 +13,8 @@
 use glam::DVec3;
 
 use crate::triangulation::predicates::{
-    orientation, perturbed_side_of_circle, perturbed_side_of_sphere, Orientation, SphereSide,
+    orientation, perturbed_side_of_circle, perturbed_side_of_sphere, side_of_positive_sphere,
+    Orientation, SphereSide,
 };
 use crate::triangulation::NO_CELL;
 
@@ -111,6 +112,17 @@ impl Delaunay {
         self.pos[v as usize]
     }
 
+    /// The positions of a finite cell's vertices (written out: `array::map` copies here).
+    #[inline]
+    fn corners(&self, cell: [u32; 4]) -> [DVec3; 4] {
+        [
+            self.p(cell[0]),
+            self.p(cell[1]),
+            self.p(cell[2]),
+            self.p(cell[3]),
+        ]
+    }
+
     #[inline]
     fn next_rand(&mut self) -> u32 {
         // xorshift32: a stochastic walk cannot cycle.
@@ -129,9 +141,16 @@ impl Delaunay {
         let cell = self.cells[c as usize];
         match cell.iter().position(|&v| v == INF) {
             None => {
-                let p = cell.map(|v| self.p(v));
-                let r = cell.map(|v| self.rank[v as usize]);
-                perturbed_side_of_sphere(&p, &r, q, q_rank) == SphereSide::Inside
+                let p = self.corners(cell);
+                match side_of_positive_sphere(&p, q) {
+                    SphereSide::Inside => true,
+                    SphereSide::Outside => false,
+                    // The ranks only for the rare tie, which the perturbation breaks.
+                    SphereSide::On => {
+                        let r = cell.map(|v| self.rank[v as usize]);
+                        perturbed_side_of_sphere(&p, &r, q, q_rank) == SphereSide::Inside
+                    }
+                }
             }
             Some(k) => {
                 let mut p = [q; 4];
@@ -190,7 +209,7 @@ impl Delaunay {
             if cell.contains(&INF) {
                 return Some(c);
             }
-            let p = cell.map(|v| self.p(v));
+            let p = self.corners(cell);
             let start = self.next_rand() as usize;
             for j in 0..4 {
                 let i = (start + j) & 3;
@@ -275,8 +294,10 @@ impl Delaunay {
                 f
             } else {
                 let id = self.cells.len();
-                if id >= NO_CELL as usize - 1 {
-                    return Err(format!("more than {id} cells overflow 32-bit cell ids"));
+                if id >= MAX_CELLS {
+                    return Err(format!(
+                        "more than {id} cells overflow the 30-bit cell ids of the edge table"
+                    ));
                 }
                 self.cells.push([FREE; 4]);
                 self.nbr.push([NO_CELL; 4]);
@@ -289,19 +310,12 @@ impl Delaunay {
             self.nbr[id as usize][at] = b.outside;
             self.nbr[out][b.mirror as usize] = id;
             // The three facets through the new vertex: glue along their other two vertices.
-            for i in 0..4 {
+            for (i, &[j, k]) in OTHER_TWO[at].iter().enumerate() {
                 if i == at {
                     continue;
                 }
-                let mut e = [0u32; 2];
-                let mut m = 0;
-                for (j, &w) in b.verts.iter().enumerate() {
-                    if j != at && j != i {
-                        e[m] = w;
-                        m += 1;
-                    }
-                }
-                if let Some((other, oi)) = self.edges.take_or_put(e, id, i as u8) {
+                let (a, c) = (b.verts[j], b.verts[k]);
+                if let Some((other, oi)) = self.edges.take_or_put(a, c, id, i as u8) {
                     self.nbr[id as usize][i] = other;
                     self.nbr[other as usize][oi as usize] = id;
                 }
@@ -348,6 +362,29 @@ impl Delaunay {
     }
 }
 
+/// `OTHER_TWO[a][b]`: the two places of a cell other than `a` and `b` (`a != b`), in order.
+const OTHER_TWO: [[[usize; 2]; 4]; 4] = {
+    let mut t = [[[0; 2]; 4]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut b = 0;
+        while b < 4 {
+            let mut m = 0;
+            let mut j = 0;
+            while j < 4 {
+                if j != a && j != b && m < 2 {
+                    t[a][b][m] = j;
+                    m += 1;
+                }
+                j += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    t
+};
+
 /// The facet of `cell` opposite `i`, sorted.
 fn sorted_facet(cell: &[u32; 4], i: usize) -> [u32; 3] {
     let mut f = [0; 3];
@@ -393,11 +430,19 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
     coplanar_orientation(a, b, c) == Orientation::Zero
 }
 
+/// The most cells (finite and infinite, freed ones included): the edge table packs a cell id and
+/// a facet index into 32 bits. About 160 million points.
+const MAX_CELLS: usize = (1 << 30) - 1;
+/// An edge table slot whose facet has found its twin (no packed id is all ones: cell ids stay
+/// below [`MAX_CELLS`]).
+const TAKEN: u32 = u32::MAX;
+
 /// A small open-addressing table from an edge (two vertex ids) to the new cell facet waiting for
 /// its twin, cleared in O(1) by a generation stamp.
 #[derive(Default)]
 struct EdgeTable {
-    slots: Vec<(u32, u64, u32, u8)>,
+    /// `(key, generation, cell << 2 | facet)`; a taken slot keeps its key with [`TAKEN`].
+    slots: Vec<(u64, u32, u32)>,
     generation: u32,
     mask: usize,
 }
@@ -407,7 +452,7 @@ impl EdgeTable {
     fn reset(&mut self, facets: usize) {
         let need = (facets * 4).next_power_of_two().max(64);
         if self.slots.len() < need || self.generation == u32::MAX {
-            self.slots = vec![(0, 0, 0, 0); need];
+            self.slots = vec![(0, 0, 0); need];
             self.mask = need - 1;
             self.generation = 0;
         }
@@ -416,20 +461,20 @@ impl EdgeTable {
 
     /// The facet already waiting on edge `e` (removing it), or `None` after storing `(cell, i)`.
     #[inline]
-    fn take_or_put(&mut self, e: [u32; 2], cell: u32, i: u8) -> Option<(u32, u8)> {
-        let (a, b) = (e[0].min(e[1]), e[0].max(e[1]));
+    fn take_or_put(&mut self, a: u32, b: u32, cell: u32, i: u8) -> Option<(u32, u8)> {
+        let (a, b) = (a.min(b), a.max(b));
         let key = (u64::from(a) << 32) | u64::from(b);
         let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & self.mask;
         loop {
             let slot = &mut self.slots[h];
-            if slot.0 != self.generation {
-                *slot = (self.generation, key, cell, i);
+            if slot.1 != self.generation {
+                *slot = (key, self.generation, (cell << 2) | u32::from(i));
                 return None;
             }
-            if slot.1 == key && slot.2 != NO_CELL {
-                let found = (slot.2, slot.3);
+            if slot.0 == key && slot.2 != TAKEN {
+                let found = (slot.2 >> 2, (slot.2 & 3) as u8);
                 // Leave a tombstone so later probes pass over it.
-                slot.2 = NO_CELL;
+                slot.2 = TAKEN;
                 return Some(found);
             }
             h = (h + 1) & self.mask;

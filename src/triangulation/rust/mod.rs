@@ -35,6 +35,10 @@ use delaunay::{Delaunay, LowerDimensional};
 
 const BACKEND: &str = "rust";
 
+/// The fewest cells (or buckets, times 8) one rayon job takes: a small tree's export runs on its
+/// own thread, with no job split off to another.
+const PAR_MIN_LEN: usize = 1 << 13;
+
 /// The largest coordinate magnitude the exact predicates take without overflow (degree-5
 /// products of differences stay below 2^1023).
 const MAX_COORD: f64 = 1.606_938_044_258_990_3e60; // 2^200
@@ -131,6 +135,7 @@ fn canonical_cells(
     cells
         .par_iter_mut()
         .zip(neighbors.par_iter_mut())
+        .with_min_len(PAR_MIN_LEN)
         .for_each(|(v, nb)| {
             *v = v.map(|x| canonical_id[x as usize]);
             canonical_order(v, nb);
@@ -162,16 +167,22 @@ fn canonical_cells(
     }
     buckets
         .par_iter_mut()
+        .with_min_len(PAR_MIN_LEN / 8)
         .for_each(|b| b.sort_unstable_by_key(|&c| cells[c as usize]));
     drop(buckets);
     let mut new_id = vec![0u32; cells.len()];
     for (k, &c) in order.iter().enumerate() {
         new_id[c as usize] = k as u32;
     }
-    let sorted_cells = order.par_iter().map(|&c| cells[c as usize]).collect();
+    let sorted_cells = order
+        .par_iter()
+        .with_min_len(PAR_MIN_LEN)
+        .map(|&c| cells[c as usize])
+        .collect();
     drop(cells);
     let sorted_neighbors = order
         .par_iter()
+        .with_min_len(PAR_MIN_LEN)
         .map(|&c| {
             neighbors[c as usize].map(|n| {
                 if n == NO_CELL {

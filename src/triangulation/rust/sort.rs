@@ -11,8 +11,10 @@ use glam::DVec3;
 
 use crate::synthetic::SplitMix64;
 
-/// Bits per axis of the Hilbert grid (3 x 21 = 63 bits of key).
+/// Bits per axis of the finest Hilbert grid (3 x 21 = 63 bits of key).
 const BITS: u32 = 21;
+/// Bits per axis of the coarsest grid: 2^12 cells, for clouds of fewer than 64 points.
+const MIN_BITS: u32 = 4;
 /// CGAL's `Multiscale_sort` ratio: each round keeps the first 1/8 for the coarser rounds.
 const RATIO_DENOMINATOR: usize = 8;
 /// CGAL's `Multiscale_sort` threshold: below it a prefix is not split further.
@@ -29,7 +31,7 @@ pub fn brio_order(points: &[DVec3]) -> Vec<u32> {
         let j = rng.below(i as u64 + 1) as usize;
         order.swap(i, j);
     }
-    let Some(grid) = Grid::new(points) else {
+    let Some(grid) = Grid::new(points, grid_bits(n)) else {
         return order;
     };
     let mut keyed: Vec<(u64, u32)> = order
@@ -52,30 +54,38 @@ pub fn brio_order(points: &[DVec3]) -> Vec<u32> {
     keyed.into_iter().map(|(_, i)| i).collect()
 }
 
-/// The bounding box mapped onto the integer grid `0..2^BITS` on each axis.
+/// Bits per axis for `n` points: 64 to 512 grid cells per point (two bits beyond `log8 n`), so a
+/// small tree's keys take a few steps, not 21, while cells holding several points stay rare.
+fn grid_bits(n: usize) -> u32 {
+    let log8 = (usize::BITS - n.leading_zeros()).div_ceil(3);
+    (log8 + 2).clamp(MIN_BITS, BITS)
+}
+
+/// The bounding box mapped onto the integer grid `0..2^bits` on each axis.
 struct Grid {
     lo: DVec3,
     scale: DVec3,
+    bits: u32,
 }
 
 impl Grid {
-    fn new(points: &[DVec3]) -> Option<Self> {
+    fn new(points: &[DVec3], bits: u32) -> Option<Self> {
         let first = *points.first()?;
         let (lo, hi) = points
             .iter()
             .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
         let extent = hi - lo;
-        let cells = ((1u64 << BITS) - 1) as f64;
+        let cells = ((1u64 << bits) - 1) as f64;
         let scale = DVec3::new(
             axis_scale(extent.x, cells),
             axis_scale(extent.y, cells),
             axis_scale(extent.z, cells),
         );
-        Some(Self { lo, scale })
+        Some(Self { lo, scale, bits })
     }
 
     fn key(&self, p: DVec3) -> u64 {
-        let max = (1u32 << BITS) - 1;
+        let max = (1u32 << self.bits) - 1;
         let g = (p - self.lo) * self.scale;
         let axis = |v: f64| {
             // Clamped, so rounding at the top of the box (or a non-finite extent) stays on the grid.
@@ -85,7 +95,7 @@ impl Grid {
                 0
             }
         };
-        hilbert_key([axis(g.x), axis(g.y), axis(g.z)])
+        hilbert_key([axis(g.x), axis(g.y), axis(g.z)], self.bits)
     }
 }
 
@@ -97,10 +107,11 @@ fn axis_scale(extent: f64, cells: f64) -> f64 {
     }
 }
 
-/// The index of grid point `x` (each coordinate below 2^BITS) along the 3D Hilbert curve, by
-/// Skilling's "Programming the Hilbert curve" (2004): axes to transpose, then bit interleaving.
-fn hilbert_key(mut x: [u32; 3]) -> u64 {
-    let m = 1u32 << (BITS - 1);
+/// The index of grid point `x` (each coordinate below 2^bits, bits <= 21) along the 3D Hilbert
+/// curve, by Skilling's "Programming the Hilbert curve" (2004): axes to transpose, then bit
+/// interleaving.
+fn hilbert_key(mut x: [u32; 3], bits: u32) -> u64 {
+    let m = 1u32 << (bits - 1);
     // Inverse undo excess work.
     let mut q = m;
     while q > 1 {
@@ -132,7 +143,7 @@ fn hilbert_key(mut x: [u32; 3]) -> u64 {
     }
     // Interleave, most significant bit first, axis 0 first.
     let mut key = 0u64;
-    for b in (0..BITS).rev() {
+    for b in (0..bits).rev() {
         for v in x {
             key = (key << 1) | u64::from((v >> b) & 1);
         }
@@ -153,7 +164,8 @@ mod tests {
         for x in 0..8u32 {
             for y in 0..8u32 {
                 for z in 0..8u32 {
-                    let k = hilbert_key([x << shift, y << shift, z << shift]);
+                    let k = hilbert_key([x << shift, y << shift, z << shift], BITS);
+                    assert_eq!(hilbert_key([x, y, z], 3), k >> (3 * shift), "coarse grid");
                     cells.push((k, [x, y, z].map(i64::from)));
                 }
             }
@@ -175,7 +187,7 @@ mod tests {
         let mut seen = order.clone();
         seen.sort_unstable();
         assert_eq!(seen, (0..5000).collect::<Vec<u32>>());
-        let grid = Grid::new(&points).unwrap();
+        let grid = Grid::new(&points, grid_bits(points.len())).unwrap();
         let keys: Vec<u64> = order
             .iter()
             .map(|&i| grid.key(points[i as usize]))
