@@ -4,10 +4,12 @@
 //! ways: CGAL's bare insertion, the CGAL backend (insertion and canonical export), the Rust
 //! backend. The tables and meshes are not written.
 //!
-//! Usage: `cargo run --release --example forest_stages -- PLOT...` (plots with a tree id).
+//! Usage: `cargo run --release --example forest_stages -- PLOT...` (plots with a tree id); the
+//! crowns on the forest's default backend (auto), or on `CROWNSHAPE_BACKEND=cgal|rust|auto`.
 use std::path::PathBuf;
 use std::time::Instant;
 
+use crownshape::triangulation::Backend;
 use crownshape::triangulation::Triangulator;
 use crownshape::triangulation::{bench_cgal_delaunay, CgalTriangulator, RustTriangulator};
 use crownshape::{forest, reconstruct_cloud, Cloud, Format, Params, Timings};
@@ -34,9 +36,16 @@ fn run(inputs: &[PathBuf]) -> Result<()> {
         plot.points,
         start.elapsed().as_secs_f64()
     );
+    // The forest command's default backend (auto: by tree size), or the one named by
+    // CROWNSHAPE_BACKEND.
+    let backend = match std::env::var("CROWNSHAPE_BACKEND") {
+        Ok(name) => name.parse::<Backend>()?,
+        Err(_) => Backend::Auto,
+    };
     let params = Params {
         threads: 1,
         report: false,
+        backend,
         ..Params::default()
     };
     let mut sum = Timings::default();

@@ -541,8 +541,10 @@ fn build(
     let stage = Stage::Triangulate {
         points: points.as_slice().len(),
     };
+    // Auto picks by the size of what is triangulated, the selected points.
+    let backend = params.backend.for_points(points.as_slice().len());
     let prepared = staged(params, stage, || {
-        prepare_with(points.as_slice(), params.backend, params.threads)
+        prepare_with(points.as_slice(), backend, params.threads)
     })?;
     let heights = Heights {
         ground_z: selection.report.ground_z,
@@ -579,7 +581,7 @@ fn build(
             &prepared,
             extracted,
             outcome,
-            params.backend,
+            backend,
             interval,
             selection.report.clone(),
         );

@@ -96,16 +96,17 @@ pub enum ResourceError {
     },
 }
 
-/// Peak bytes per input point of a whole run with `backend`.
+/// Peak bytes per input point of a whole run with `backend` ([`Backend::Auto`]: the larger).
 pub fn bytes_per_point(backend: Backend) -> u64 {
     match backend {
-        Backend::Cgal => BYTES_PER_POINT_CGAL,
+        Backend::Cgal | Backend::Auto => BYTES_PER_POINT_CGAL,
         Backend::Rust => BYTES_PER_POINT_RUST,
     }
 }
 
 /// The estimated peak memory of a run on `points` points read from a file of `file_bytes` bytes.
 pub fn estimate_peak_bytes(points: u64, file_bytes: u64, backend: Backend) -> u64 {
+    let backend = backend.for_points(usize::try_from(points).unwrap_or(usize::MAX));
     points
         .saturating_mul(bytes_per_point(backend))
         .saturating_add(file_bytes)
@@ -128,6 +129,7 @@ impl Limits {
             }
         }
         if let Some(limit) = self.max_memory {
+            let backend = backend.for_points(usize::try_from(points).unwrap_or(usize::MAX));
             let estimate = estimate_peak_bytes(points, file_bytes, backend);
             if estimate > limit {
                 return Err(ResourceError::TooMuchMemory {

@@ -302,11 +302,12 @@ fn the_same_bytes_for_any_thread_count_point_order_and_file_order() {
     let (west, east): (Vec<_>, Vec<_>) = points.iter().partition(|(p, _)| p.x < 481290.0);
     write_text(&d.join("west.txt"), &west);
     write_text(&d.join("east.txt"), &east);
-    let run = |name: &str, inputs: &[&str], threads: &str| {
+    let run_with = |name: &str, inputs: &[&str], threads: &str, extra: &[&str]| {
         let out = d.join(name);
         let mut args: Vec<&str> = inputs.to_vec();
         let o = s(&out).to_string();
         args.extend(["-o", &o, "--threads", threads, "-q"]);
+        args.extend(extra);
         let r = forest(&args);
         assert!(
             matches!(r.status.code(), Some(0 | 4)),
@@ -315,10 +316,21 @@ fn the_same_bytes_for_any_thread_count_point_order_and_file_order() {
         );
         out
     };
+    let run = |name: &str, inputs: &[&str], threads: &str| run_with(name, inputs, threads, &[]);
     let plot = d.join("plot.txt");
     let base = outputs(&run("one", &[s(&plot)], "2"), true);
     assert!(base.len() > 150, "meshes written");
     assert_eq!(outputs(&run("threads1", &[s(&plot)], "1"), true), base);
+    // The default backend (auto: by tree size) gives the bytes of either backend for every tree
+    // (the run's options, which name the backend, left out).
+    for backend in ["cgal", "rust"] {
+        let out = run_with(backend, &[s(&plot)], "2", &["--backend", backend]);
+        assert_eq!(
+            outputs(&out, false),
+            outputs(&d.join("one"), false),
+            "{backend}"
+        );
+    }
     let shuffled = d.join("shuffled.txt");
     assert_eq!(
         outputs(&run("shuffled", &[s(&shuffled)], "2"), false),

@@ -269,7 +269,8 @@ def reconstruct(
         alpha: a fixed alpha for the global method (the crown may then be invalid).
         search: the global method's search, ``"exact"`` or ``"bisect"``.
         alpha0: the local method's base radius (default: its automatic rule).
-        backend: ``"cgal"`` or ``"rust"`` (the same crown).
+        backend: ``"cgal"``, ``"rust"`` or ``"auto"`` (the Rust backend below 10,000 points, CGAL
+            from there): the same crown.
         crown_base: ``None``/``"none"``, ``"auto"`` (from the vertical profile), or a height in
             metres above the ground (a number, or a string such as ``"2.5"`` as the command
             line's ``--crown-base`` takes it); the points below it are the stem.
@@ -313,7 +314,7 @@ def forest(
     alpha: Optional[float] = None,
     search: str = "exact",
     alpha0: Optional[float] = None,
-    backend: str = "cgal",
+    backend: str = "auto",
     crown_base: Union[None, str, float] = None,
     outliers: bool = False,
     threads: int = 0,
@@ -338,8 +339,9 @@ def forest(
         meshes: a folder to write each tree's mesh into, as ``<tree_id>.<mesh_format>``.
         return_meshes: return ``(columns, meshes)``, ``meshes`` a dict tree_id -> (vertices,
             faces) of the trees with a crown.
-        Other options: as :func:`reconstruct`; ``threads=0`` uses all cores, small trees side
-        by side, one thread each.
+        Other options: as :func:`reconstruct`, but ``backend`` is ``"auto"`` by default (each
+        tree's backend by its size, as the command line's forest); ``threads=0`` uses all cores,
+        small trees side by side, one thread each.
     """
     xyz = _points(points)
     ids = _ids(tree_ids, xyz.shape[0])

@@ -14,7 +14,7 @@ PathLike = Union[str, os.PathLike[str]]
 CrownBase = Union[None, Literal["auto", "none"], float, str]
 Method = Literal["global", "local"]
 SearchName = Literal["exact", "bisect"]
-BackendName = Literal["cgal", "rust"]
+BackendName = Literal["cgal", "rust", "auto"]
 
 class InputError(ValueError):
     """Bad points (NaN, infinite, too few, coplanar, wrong shape or dtype), a bad option, or an
@@ -106,7 +106,7 @@ def forest(
     alpha: Optional[float] = None,
     search: SearchName = "exact",
     alpha0: Optional[float] = None,
-    backend: BackendName = "cgal",
+    backend: BackendName = "auto",
     crown_base: CrownBase = None,
     outliers: bool = False,
     threads: int = 0,
@@ -127,7 +127,7 @@ def forest(
     alpha: Optional[float] = None,
     search: SearchName = "exact",
     alpha0: Optional[float] = None,
-    backend: BackendName = "cgal",
+    backend: BackendName = "auto",
     crown_base: CrownBase = None,
     outliers: bool = False,
     threads: int = 0,

@@ -63,7 +63,7 @@ def forest(
     alpha: Optional[float] = None,
     search: str = "exact",
     alpha0: Optional[float] = None,
-    backend: str = "cgal",
+    backend: str = "auto",
     crown_base: Any = None,
     outliers: bool = False,
     threads: int = 0,

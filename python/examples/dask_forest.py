@@ -135,7 +135,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     ap.add_argument("--partitions", type=int, default=0, help="tree partitions (default 4 per worker)")
     ap.add_argument("--tree-id", help="the tree id attribute (default: the usual names)")
     ap.add_argument("--method", default="global", choices=["global", "local"])
-    ap.add_argument("--backend", default="cgal", choices=["cgal", "rust"])
+    ap.add_argument("--backend", default="auto", choices=["cgal", "rust", "auto"])
     ap.add_argument("--crown-base", default=None, help="auto, none, or a height in metres")
     ap.add_argument("--timings", action="store_true", help="print the run's figures as JSON")
     a = ap.parse_args(argv)

@@ -428,7 +428,7 @@ type TreeMesh = (String, Vec<DVec3>, Vec<[u32; 3]>);
 /// meshes kept when `keep_meshes`).
 #[pyfunction]
 #[pyo3(signature = (points, tree_ids, classes = None, *, method = "global", alpha = None,
-    search = "exact", alpha0 = None, backend = "cgal", crown_base = None, outliers = false,
+    search = "exact", alpha0 = None, backend = "auto", crown_base = None, outliers = false,
     threads = 0, max_points = None, max_memory = None, attribute = "tree_id", meshes_dir = None,
     mesh_format = "ply", keep_meshes = false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]

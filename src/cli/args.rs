@@ -44,6 +44,8 @@ pub enum BackendArg {
     Cgal,
     /// The pure-Rust triangulator.
     Rust,
+    /// The faster for the cloud's size: rust below 10,000 points, cgal from there.
+    Auto,
 }
 
 /// Alpha search method.
@@ -405,8 +407,8 @@ pub struct ForestArgs {
     /// are kept, not recomputed.
     #[arg(long)]
     pub resume: bool,
-    /// Triangulation backend for every tree.
-    #[arg(long, value_enum, default_value_t = BackendArg::Cgal)]
+    /// Triangulation backend for every tree (auto: by the tree's size; the same meshes).
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
     pub backend: BackendArg,
     /// Worker threads (0: all cores). Results do not depend on it.
     #[arg(long, value_name = "N", default_value_t = 0)]

@@ -128,6 +128,7 @@ fn backend(b: BackendArg) -> Backend {
     match b {
         BackendArg::Cgal => Backend::Cgal,
         BackendArg::Rust => Backend::Rust,
+        BackendArg::Auto => Backend::Auto,
     }
 }
 
@@ -371,7 +372,8 @@ fn triangulate(a: TriangulateArgs) -> Result<ExitCode> {
         write_atomically(p, |w| write_tets(&canonical, w))?;
     }
     let mut out = std::io::stdout().lock();
-    writeln!(out, "backend {}", backend(a.common.backend).as_str())?;
+    let used = backend(a.common.backend).for_points(t.vertex_of_point.len());
+    writeln!(out, "backend {}", used.as_str())?;
     writeln!(out, "points {}", t.vertex_of_point.len())?;
     writeln!(out, "unique_points {}", t.num_vertices())?;
     writeln!(out, "cells {}", t.num_cells())?;

@@ -143,7 +143,7 @@ impl TriangulationError {
     }
 }
 
-/// The triangulation backends, as chosen on the command line (`--backend cgal|rust`). The
+/// The triangulation backends, as chosen on the command line (`--backend cgal|rust|auto`). The
 /// default is CGAL where the build has it (feature `cgal`), else the pure-Rust backend.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Backend {
@@ -153,15 +153,38 @@ pub enum Backend {
     /// The pure-Rust backend.
     #[cfg_attr(not(feature = "cgal"), default)]
     Rust,
+    /// The faster of the two for the cloud's size ([`Backend::for_points`]): the Rust backend
+    /// below [`AUTO_RUST_BELOW`] points, CGAL from there (Rust in a build without CGAL). Both
+    /// return the same tetrahedra, so the choice changes only the time.
+    Auto,
 }
 
+/// Below this many points [`Backend::Auto`] takes the Rust backend: measured faster on the small
+/// trees of an airborne plot (14% on the 2,000 trees of ten tiles) and within noise at 4,000
+/// points. Above it CGAL stays: it is faster on voxelized scans full of cospherical points, where
+/// the exact predicates do most of the work (docs/BENCHMARKS.md).
+pub const AUTO_RUST_BELOW: usize = 10_000;
+
 impl Backend {
+    /// The two triangulators (not [`Backend::Auto`], which picks one of them).
     pub const ALL: [Backend; 2] = [Backend::Cgal, Backend::Rust];
 
     pub fn as_str(self) -> &'static str {
         match self {
             Backend::Cgal => "cgal",
             Backend::Rust => "rust",
+            Backend::Auto => "auto",
+        }
+    }
+
+    /// The triangulator this choice takes for a cloud of `points` points: itself, or for
+    /// [`Backend::Auto`] the Rust backend below [`AUTO_RUST_BELOW`] points (and in a build without
+    /// CGAL), CGAL from there.
+    pub fn for_points(self, points: usize) -> Backend {
+        match self {
+            Backend::Auto if points < AUTO_RUST_BELOW || !cfg!(feature = "cgal") => Backend::Rust,
+            Backend::Auto => Backend::Cgal,
+            b => b,
         }
     }
 
@@ -176,7 +199,26 @@ impl Backend {
         match self {
             Backend::Cgal => Box::new(CgalTriangulator::with_threads(threads)),
             Backend::Rust => Box::new(RustTriangulator),
+            Backend::Auto => Box::new(AutoTriangulator { threads }),
         }
+    }
+}
+
+/// [`Backend::Auto`]: each cloud to the backend [`Backend::for_points`] picks for its size.
+struct AutoTriangulator {
+    threads: usize,
+}
+
+impl Triangulator for AutoTriangulator {
+    fn name(&self) -> &'static str {
+        Backend::Auto.as_str()
+    }
+
+    fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
+        Backend::Auto
+            .for_points(points.len())
+            .triangulator_with(self.threads)
+            .triangulate(points)
     }
 }
 
@@ -191,16 +233,16 @@ impl fmt::Display for Backend {
     }
 }
 
-/// A backend name that is neither `cgal` nor `rust`.
+/// A backend name that is neither `cgal`, `rust` nor `auto`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown triangulation backend `{0}`, expected `cgal` or `rust`")]
+#[error("unknown triangulation backend `{0}`, expected `cgal`, `rust` or `auto`")]
 pub struct UnknownBackend(pub String);
 
 impl FromStr for Backend {
     type Err = UnknownBackend;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Backend::ALL
+        [Backend::Cgal, Backend::Rust, Backend::Auto]
             .into_iter()
             .find(|b| b.as_str() == s)
             .ok_or_else(|| UnknownBackend(s.to_owned()))
@@ -212,8 +254,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn backend_names_round_trip() {
+    fn auto_picks_by_size_and_names_what_it_picked() {
+        let big = if cfg!(feature = "cgal") {
+            Backend::Cgal
+        } else {
+            Backend::Rust
+        };
+        assert_eq!(Backend::Auto.for_points(AUTO_RUST_BELOW - 1), Backend::Rust);
+        assert_eq!(Backend::Auto.for_points(AUTO_RUST_BELOW), big);
         for b in Backend::ALL {
+            assert_eq!(b.for_points(4), b);
+            assert_eq!(b.for_points(1 << 30), b);
+        }
+        // Auto triangulates as the backend it picks, errors included.
+        let cube: Vec<DVec3> = (0..8)
+            .map(|k| DVec3::new(f64::from(k & 1), f64::from((k >> 1) & 1), f64::from(k >> 2)))
+            .collect();
+        let auto = Backend::Auto.triangulator().triangulate(&cube).unwrap();
+        let direct = RustTriangulator.triangulate(&cube).unwrap();
+        assert_eq!(auto.cells, direct.cells);
+        let err = Backend::Auto
+            .triangulator()
+            .triangulate(&cube[..3])
+            .unwrap_err();
+        assert!(matches!(
+            err,
+            TriangulationError::TooFewPoints { distinct: 3 }
+        ));
+    }
+
+    #[test]
+    fn backend_names_round_trip() {
+        for b in [Backend::Cgal, Backend::Rust, Backend::Auto] {
             assert_eq!(b.to_string().parse::<Backend>(), Ok(b));
             assert_eq!(b.triangulator().name(), b.as_str());
         }

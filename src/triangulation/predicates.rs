@@ -154,8 +154,11 @@ pub fn perturbed_side_of_sphere(
     }
 }
 
+/// The tie of [`perturbed_side_of_sphere`]: the side of `q`, exactly on the circumsphere of the
+/// CGAL-positive cell `p`, under the symbolic perturbation (never [`SphereSide::On`]). For a caller
+/// that has already found the tie, so the determinant is not taken twice.
 #[cold]
-fn perturb_sphere(p: &[DVec3; 4], rank: &[u32; 4], q: DVec3, q_rank: u32) -> SphereSide {
+pub fn perturb_sphere(p: &[DVec3; 4], rank: &[u32; 4], q: DVec3, q_rank: u32) -> SphereSide {
     // Indices 0..4 are the cell's vertices, 4 is q; greatest rank first.
     let mut order = [0usize, 1, 2, 3, 4];
     let key = |i: usize| if i == 4 { q_rank } else { rank[i] };

@@ -13,8 +13,8 @@
 use glam::DVec3;
 
 use crate::triangulation::predicates::{
-    orientation, perturbed_side_of_circle, perturbed_side_of_sphere, side_of_positive_sphere,
-    Orientation, SphereSide,
+    orientation, perturb_sphere, perturbed_side_of_circle, side_of_positive_sphere, Orientation,
+    SphereSide,
 };
 use crate::triangulation::NO_CELL;
 
@@ -148,7 +148,7 @@ impl Delaunay {
                     // The ranks only for the rare tie, which the perturbation breaks.
                     SphereSide::On => {
                         let r = cell.map(|v| self.rank[v as usize]);
-                        perturbed_side_of_sphere(&p, &r, q, q_rank) == SphereSide::Inside
+                        perturb_sphere(&p, &r, q, q_rank) == SphereSide::Inside
                     }
                 }
             }
