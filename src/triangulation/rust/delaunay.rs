@@ -294,10 +294,8 @@ impl Delaunay {
                 f
             } else {
                 let id = self.cells.len();
-                if id >= MAX_CELLS {
-                    return Err(format!(
-                        "more than {id} cells overflow the 30-bit cell ids of the edge table"
-                    ));
+                if id >= NO_CELL as usize - 1 {
+                    return Err(format!("more than {id} cells overflow 32-bit cell ids"));
                 }
                 self.cells.push([FREE; 4]);
                 self.nbr.push([NO_CELL; 4]);
@@ -430,18 +428,15 @@ fn collinear(a: DVec3, b: DVec3, c: DVec3) -> bool {
     coplanar_orientation(a, b, c) == Orientation::Zero
 }
 
-/// The most cells (finite and infinite, freed ones included): the edge table packs a cell id and
-/// a facet index into 32 bits. About 160 million points.
-const MAX_CELLS: usize = (1 << 30) - 1;
-/// An edge table slot whose facet has found its twin (no packed id is all ones: cell ids stay
-/// below [`MAX_CELLS`]).
-const TAKEN: u32 = u32::MAX;
+/// The edge table's last generation before its slots are cleared: a slot packs its generation
+/// and a facet index (two bits) into 32 bits.
+const MAX_GENERATION: u32 = (1 << 30) - 1;
 
 /// A small open-addressing table from an edge (two vertex ids) to the new cell facet waiting for
 /// its twin, cleared in O(1) by a generation stamp.
 #[derive(Default)]
 struct EdgeTable {
-    /// `(key, generation, cell << 2 | facet)`; a taken slot keeps its key with [`TAKEN`].
+    /// `(key, generation << 2 | facet, cell)`; a taken slot keeps its key, with [`NO_CELL`].
     slots: Vec<(u64, u32, u32)>,
     generation: u32,
     mask: usize,
@@ -451,7 +446,7 @@ impl EdgeTable {
     /// Prepares for the `facets` new cells of one cavity (3 facets each, 2 per edge).
     fn reset(&mut self, facets: usize) {
         let need = (facets * 4).next_power_of_two().max(64);
-        if self.slots.len() < need || self.generation == u32::MAX {
+        if self.slots.len() < need || self.generation == MAX_GENERATION {
             self.slots = vec![(0, 0, 0); need];
             self.mask = need - 1;
             self.generation = 0;
@@ -467,14 +462,14 @@ impl EdgeTable {
         let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & self.mask;
         loop {
             let slot = &mut self.slots[h];
-            if slot.1 != self.generation {
-                *slot = (key, self.generation, (cell << 2) | u32::from(i));
+            if slot.1 >> 2 != self.generation {
+                *slot = (key, (self.generation << 2) | u32::from(i), cell);
                 return None;
             }
-            if slot.0 == key && slot.2 != TAKEN {
-                let found = (slot.2 >> 2, (slot.2 & 3) as u8);
+            if slot.0 == key && slot.2 != NO_CELL {
+                let found = (slot.2, (slot.1 & 3) as u8);
                 // Leave a tombstone so later probes pass over it.
-                slot.2 = TAKEN;
+                slot.2 = NO_CELL;
                 return Some(found);
             }
             h = (h + 1) & self.mask;
