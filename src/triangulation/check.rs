@@ -237,7 +237,7 @@ fn check_delaunay(t: &Triangulation, points: &[DVec3]) -> Result<(), String> {
                      {c} {cell:?} (across its facet {i})"
                 ));
             }
-            if perturbed_side_of_sphere(&p, &r, q, rank[far as usize]) != SphereSide::Outside {
+            if perturbed_side_of_sphere(&p, || r, q, rank[far as usize]) != SphereSide::Outside {
                 return Err(format!(
                     "not Delaunay under CGAL's perturbation: vertex {far} of cell {n} is on the \
                      circumsphere of cell {c} {cell:?} (across its facet {i}) and inside it \

@@ -140,25 +140,23 @@ fn exact_side_of_positive_sphere(p: &[DVec3; 4], q: DVec3) -> SphereSide {
 /// the lifted points are perturbed symbolically, the greatest point the most: taking the five
 /// points from the greatest down, if it is `q` then `q` is outside; if it is `p[i]`, the sign of the
 /// orientation of `p` with `p[i]` replaced by `q` decides (inside when positive), unless that is
-/// zero, when the next point is taken.
+/// zero, when the next point is taken. `rank` is called only for that tie, so a caller need not
+/// gather the ranks for the usual case.
 #[inline]
 pub fn perturbed_side_of_sphere(
     p: &[DVec3; 4],
-    rank: &[u32; 4],
+    rank: impl FnOnce() -> [u32; 4],
     q: DVec3,
     q_rank: u32,
 ) -> SphereSide {
     match side_of_positive_sphere(p, q) {
-        SphereSide::On => perturb_sphere(p, rank, q, q_rank),
+        SphereSide::On => perturb_sphere(p, &rank(), q, q_rank),
         side => side,
     }
 }
 
-/// The tie of [`perturbed_side_of_sphere`]: the side of `q`, exactly on the circumsphere of the
-/// CGAL-positive cell `p`, under the symbolic perturbation (never [`SphereSide::On`]). For a caller
-/// that has already found the tie, so the determinant is not taken twice.
 #[cold]
-pub fn perturb_sphere(p: &[DVec3; 4], rank: &[u32; 4], q: DVec3, q_rank: u32) -> SphereSide {
+fn perturb_sphere(p: &[DVec3; 4], rank: &[u32; 4], q: DVec3, q_rank: u32) -> SphereSide {
     // Indices 0..4 are the cell's vertices, 4 is q; greatest rank first.
     let mut order = [0usize, 1, 2, 3, 4];
     let key = |i: usize| if i == 4 { q_rank } else { rank[i] };

@@ -28,6 +28,10 @@ use rayon::prelude::*;
 /// the edge lengths, the double determinant may have lost more than ten of its sixteen digits.
 pub const FLATNESS_THRESHOLD: f64 = 1e-6;
 
+/// The fewest cells one rayon job of [`squared_circumradii`] takes: a small tree's radii stay on
+/// its own thread.
+const PAR_MIN_CELLS: usize = 1 << 12;
+
 /// The squared circumradius of every cell, in the order of `cells`, by [`squared_circumradius`] of
 /// its vertices in the order given: `points[point_of_vertex[v]]` for each vertex id `v`. Both
 /// backends call it on their canonical cells (each starting at its smallest vertex), so a radius
@@ -41,7 +45,7 @@ pub fn squared_circumradii(
 ) -> Vec<f64> {
     cells
         .par_iter()
-        .with_min_len(1 << 12)
+        .with_min_len(PAR_MIN_CELLS)
         .map(|c| squared_circumradius(c.map(|v| points[point_of_vertex[v as usize] as usize])))
         .collect()
 }

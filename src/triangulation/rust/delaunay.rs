@@ -13,8 +13,7 @@
 use glam::DVec3;
 
 use crate::triangulation::predicates::{
-    orientation, perturb_sphere, perturbed_side_of_circle, side_of_positive_sphere, Orientation,
-    SphereSide,
+    orientation, perturbed_side_of_circle, perturbed_side_of_sphere, Orientation, SphereSide,
 };
 use crate::triangulation::NO_CELL;
 
@@ -142,15 +141,8 @@ impl Delaunay {
         match cell.iter().position(|&v| v == INF) {
             None => {
                 let p = self.corners(cell);
-                match side_of_positive_sphere(&p, q) {
-                    SphereSide::Inside => true,
-                    SphereSide::Outside => false,
-                    // The ranks only for the rare tie, which the perturbation breaks.
-                    SphereSide::On => {
-                        let r = cell.map(|v| self.rank[v as usize]);
-                        perturb_sphere(&p, &r, q, q_rank) == SphereSide::Inside
-                    }
-                }
+                let rank = || cell.map(|v| self.rank[v as usize]);
+                perturbed_side_of_sphere(&p, rank, q, q_rank) == SphereSide::Inside
             }
             Some(k) => {
                 let mut p = [q; 4];
