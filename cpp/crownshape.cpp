@@ -22,6 +22,9 @@
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Fixed_alpha_shape_3.h>
+#include <CGAL/Fixed_alpha_shape_cell_base_3.h>
+#include <CGAL/Fixed_alpha_shape_vertex_base_3.h>
 #include <CGAL/Spatial_lock_grid_3.h>
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
@@ -86,6 +89,15 @@ using ExactAlphaCb =
 using ExactAlphaDelaunay = CGAL::Delaunay_triangulation_3<
     K, CGAL::Triangulation_data_structure_3<ExactAlphaVb, ExactAlphaCb>>;
 using ExactAlphaShape = CGAL::Alpha_shape_3<ExactAlphaDelaunay, CGAL::Tag_true>;
+// The second oracle, for one alpha only: CGAL's Fixed_alpha_shape_3 classifies each simplex with the
+// kernel's exact predicate (is its squared radius <= alpha?), builds no radius and sorts no spectrum.
+// On the 1.5M-point forest plot the exact Alpha_shape_3 above took 497 s on this machine, almost all
+// of it building and sorting its lazily exact spectrum.
+using FixedAlphaVb = CGAL::Fixed_alpha_shape_vertex_base_3<K, Vb>;
+using FixedAlphaCb = CGAL::Fixed_alpha_shape_cell_base_3<K>;
+using FixedAlphaDelaunay =
+    CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<FixedAlphaVb, FixedAlphaCb>>;
+using FixedAlphaShape = CGAL::Fixed_alpha_shape_3<FixedAlphaDelaunay>;
 
 using IndexedPoints = std::vector<std::pair<Point, Index>>;
 using Clock = std::chrono::steady_clock;
@@ -537,25 +549,18 @@ void export_into(TriangulationExport& t, rust::Slice<std::uint32_t> vertex_of_po
   release(t.point_of_vertex);
 }
 
-rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz,
-                                                     double sq_alpha) {
-  IndexedPoints points = read_points(xyz);
-
-  ExactAlphaDelaunay dt;
-  insert_distinct(dt, points, first_occurrences(points));
-  require_3d(dt.dimension(), dt.number_of_vertices());
-
-  // The alpha shape takes the triangulation over (dt is left empty).
-  const ExactAlphaShape shape(dt, sq_alpha, ExactAlphaShape::REGULARIZED);
-  std::vector<ExactAlphaShape::Facet> facets;
-  shape.get_alpha_shape_facets(std::back_inserter(facets), ExactAlphaShape::REGULAR);
+// The REGULAR facets of an alpha shape as sorted triples of input indices, flattened.
+template <class Shape>
+rust::Vec<std::uint32_t> regular_facet_triples(const Shape& shape) {
+  std::vector<typename Shape::Facet> facets;
+  shape.get_alpha_shape_facets(std::back_inserter(facets), Shape::REGULAR);
 
   std::vector<std::array<Index, 3>> triples;
   triples.reserve(facets.size());
   for (const auto& [cell, i] : facets) {
     std::array<Index, 3> t{};
     for (int k = 0; k < 3; ++k) {
-      const auto v = cell->vertex(ExactAlphaShape::vertex_triple_index(i, k));
+      const auto v = cell->vertex(Shape::vertex_triple_index(i, k));
       if (shape.is_infinite(v)) throw std::runtime_error("a regular facet has the infinite vertex");
       t[k] = v->info();  // the first input index on the vertex
     }
@@ -570,6 +575,30 @@ rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xy
     for (Index v : t) out.push_back(v);
   }
   return out;
+}
+
+// The points' Delaunay triangulation as a `Dt`, handed to a `Shape` at `sq_alpha` (the alpha shape
+// takes the triangulation over: dt is left empty), and its REGULAR facets.
+template <class Dt, class Shape, class... Mode>
+rust::Vec<std::uint32_t> shape_regular_facets(rust::Slice<const double> xyz, double sq_alpha,
+                                              Mode... mode) {
+  IndexedPoints points = read_points(xyz);
+  Dt dt;
+  insert_distinct(dt, points, first_occurrences(points));
+  require_3d(dt.dimension(), dt.number_of_vertices());
+  const Shape shape(dt, sq_alpha, mode...);
+  return regular_facet_triples(shape);
+}
+
+rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz,
+                                                     double sq_alpha) {
+  return shape_regular_facets<ExactAlphaDelaunay, ExactAlphaShape>(xyz, sq_alpha,
+                                                                   ExactAlphaShape::REGULARIZED);
+}
+
+rust::Vec<std::uint32_t> fixed_alpha_shape_regular_facets(rust::Slice<const double> xyz,
+                                                           double sq_alpha) {
+  return shape_regular_facets<FixedAlphaDelaunay, FixedAlphaShape>(xyz, sq_alpha);
 }
 
 double bench_delaunay(rust::Slice<const double> xyz, std::uint32_t threads) {

@@ -71,6 +71,11 @@ void export_into(TriangulationExport& t, rust::Slice<std::uint32_t> vertex_of_po
 // flattened: 3 values per facet. A test and benchmark oracle.
 rust::Vec<std::uint32_t> alpha_shape_regular_facets(rust::Slice<const double> xyz, double sq_alpha);
 
+// The same facets from CGAL's Fixed_alpha_shape_3, which classifies for the one alpha by exact
+// predicates: far faster on big clouds, and a second, independent oracle.
+rust::Vec<std::uint32_t> fixed_alpha_shape_regular_facets(rust::Slice<const double> xyz,
+                                                           double sq_alpha);
+
 // Seconds of CGAL's Delaunay_triangulation_3 build from the points as a plain range (CGAL merges
 // duplicates), sequential for `threads` <= 1, parallel otherwise; copying in and out is not timed.
 double bench_delaunay(rust::Slice<const double> xyz, std::uint32_t threads);

@@ -2,7 +2,8 @@
 //! vertex-manifold mesh, free of self-intersections, enclosing every input point, whose faces are
 //! exactly CGAL `Alpha_shape_3`'s REGULAR facets at the reported alpha; and the exact search's
 //! alpha is never larger than the paper's bisection's. The local method's crown passes the same
-//! checks.
+//! checks. CGAL's `Fixed_alpha_shape_3` gives the same facets too; on the 1.5M-point forest plot it
+//! is the only oracle (`Alpha_shape_3` with exact comparisons took about 500 s there).
 #![cfg(feature = "cgal")]
 
 mod common;
@@ -14,10 +15,23 @@ use common::data::{scan, NAMED_SCANS, OTHER_SCANS};
 use crownshape::alpha_search::{exact_from, Criterion, LocalOptions, Start};
 use crownshape::pipeline::{prepare, Search};
 use crownshape::points::read_points;
-use crownshape::triangulation::alpha_shape_regular_facets;
+use crownshape::triangulation::{alpha_shape_regular_facets, fixed_alpha_shape_regular_facets};
 use crownshape::triangulation::{canonical_tets, Backend};
 
+/// Which of CGAL's alpha shapes check the faces.
+#[derive(Clone, Copy)]
+enum Oracles {
+    /// `Alpha_shape_3` (exact comparisons) and `Fixed_alpha_shape_3`.
+    Both,
+    /// `Fixed_alpha_shape_3` alone.
+    Fixed,
+}
+
 fn verify_scan(name: &str) {
+    verify_scan_with(name, Oracles::Both);
+}
+
+fn verify_scan_with(name: &str, oracles: Oracles) {
     let Some(path) = scan(name) else { return };
     let clock = Instant::now();
     let cloud = read_points(&path).unwrap();
@@ -31,9 +45,20 @@ fn verify_scan(name: &str) {
     assert_valid_crown(name, &prepared, &crown, &cloud.points);
     let t = &prepared.triangulation;
 
-    // CGAL's own alpha shape at the same (squared) alpha has exactly these faces.
+    // CGAL's own alpha shapes at the same (squared) alpha have exactly these faces.
     let sq_alpha = prepared.radii.squared_alpha_for(t, found.alpha);
-    let oracle = alpha_shape_regular_facets(&prepared.recentred.points, sq_alpha).unwrap();
+    let fixed = fixed_alpha_shape_regular_facets(&prepared.recentred.points, sq_alpha).unwrap();
+    let oracle = match oracles {
+        Oracles::Both => {
+            let oracle = alpha_shape_regular_facets(&prepared.recentred.points, sq_alpha).unwrap();
+            assert!(
+                oracle == fixed,
+                "{name}: Alpha_shape_3 and Fixed_alpha_shape_3 differ"
+            );
+            oracle
+        }
+        Oracles::Fixed => fixed,
+    };
     let mut ours: Vec<[u32; 3]> = crown
         .faces
         .iter()
@@ -160,5 +185,5 @@ fn exact_recentring_keeps_the_triangulation() {
 
 #[test]
 fn treeiso_lpine_forest_plot_of_1_5_million_points() {
-    verify_scan("treeiso_lpine_plot.laz");
+    verify_scan_with("treeiso_lpine_plot.laz", Oracles::Fixed);
 }

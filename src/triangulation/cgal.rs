@@ -80,6 +80,7 @@ mod ffi {
             neighbors: &mut [u32],
         ) -> Result<()>;
         fn alpha_shape_regular_facets(xyz: &[f64], sq_alpha: f64) -> Result<Vec<u32>>;
+        fn fixed_alpha_shape_regular_facets(xyz: &[f64], sq_alpha: f64) -> Result<Vec<u32>>;
         fn bench_delaunay(xyz: &[f64], threads: u32) -> Result<f64>;
         fn bench_alpha_shape(xyz: &[f64]) -> Result<AlphaShapeBench>;
         fn alpha_shape_optimal_solid(xyz: &[f64]) -> Result<AlphaShapeSolid>;
@@ -224,7 +225,28 @@ pub fn alpha_shape_regular_facets(
 ) -> Result<Vec<[u32; 3]>, TriangulationError> {
     let flat =
         ffi::alpha_shape_regular_facets(&interleave(points), sq_alpha).map_err(backend_error)?;
-    Ok(flat.chunks_exact(3).map(|f| [f[0], f[1], f[2]]).collect())
+    Ok(triples(&flat))
+}
+
+/// Test oracle: the same facets as [`alpha_shape_regular_facets`], from CGAL's
+/// `Fixed_alpha_shape_3`, which classifies every simplex for the one alpha by the kernel's exact
+/// predicate and builds no spectrum.
+///
+/// Ties count as interior, as in `Alpha_shape_3`. On big clouds it is far faster: on the 1.5M-point
+/// forest plot `Alpha_shape_3` with exact comparisons took about 500 s.
+#[cfg(feature = "cgal")]
+pub fn fixed_alpha_shape_regular_facets(
+    points: &[DVec3],
+    sq_alpha: f64,
+) -> Result<Vec<[u32; 3]>, TriangulationError> {
+    let flat = ffi::fixed_alpha_shape_regular_facets(&interleave(points), sq_alpha)
+        .map_err(backend_error)?;
+    Ok(triples(&flat))
+}
+
+#[cfg(feature = "cgal")]
+fn triples(flat: &[u32]) -> Vec<[u32; 3]> {
+    flat.chunks_exact(3).map(|f| [f[0], f[1], f[2]]).collect()
 }
 
 /// Benchmark oracle: the squared alpha of CGAL's `Alpha_shape_3::find_optimal_alpha(1)`, the
@@ -533,6 +555,8 @@ mod tests {
             let oracle = alpha_shape_regular_facets(&points, sq_alpha).expect("oracle");
             assert!(!oracle.is_empty());
             assert_eq!(oracle, expected, "sq_alpha = {sq_alpha}");
+            let fixed = fixed_alpha_shape_regular_facets(&points, sq_alpha).expect("fixed");
+            assert_eq!(fixed, expected, "fixed, sq_alpha = {sq_alpha}");
         }
         let optimal = alpha_shape_optimal_sq_alpha(&points).expect("optimal alpha");
         assert!(optimal > 0.0 && optimal <= *spectrum.last().unwrap());
@@ -545,6 +569,10 @@ mod tests {
             .collect();
         assert!(matches!(
             alpha_shape_regular_facets(&points, 1.0),
+            Err(TriangulationError::Backend { .. })
+        ));
+        assert!(matches!(
+            fixed_alpha_shape_regular_facets(&points, 1.0),
             Err(TriangulationError::Backend { .. })
         ));
     }

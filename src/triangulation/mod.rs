@@ -27,6 +27,7 @@ mod tets;
 #[cfg(feature = "cgal")]
 pub use cgal::{
     alpha_shape_optimal_solid, alpha_shape_optimal_sq_alpha, alpha_shape_regular_facets,
+    fixed_alpha_shape_regular_facets,
 };
 pub use cgal::{
     bench_cgal_alpha_shape, bench_cgal_delaunay, AlphaShapeTiming, CgalTriangulator, OptimalSolid,
