@@ -31,6 +31,14 @@ const BACKEND: &str = "cgal";
 /// best of three); `--threads 1` is the setting for such machines (docs/BENCHMARKS.md).
 pub const PARALLEL_MIN_POINTS: usize = 10_000;
 
+/// Clouds with fewer points are also exported (numbered, sorted) on one thread: below it the TBB
+/// arena costs more than it saves. Measured 2026-12-22 on this machine (the whole call on random
+/// clouds, sequential insertion, one-thread against two-thread export, medians of 9 alternated):
+/// 0.15 ms against 1.85 ms at 30 points, 1.87 against 2.07 ms at 300, 23.2 against 21.8 ms at
+/// 3,000, 80.0 against 77.1 ms at 10,000. A test that triangulates thousands of tiny sets spent
+/// 80% of its time in TBB before this.
+const PARALLEL_EXPORT_MIN_POINTS: usize = 1_000;
+
 #[cfg(feature = "cgal")]
 #[allow(unsafe_code)] // cxx expands to unsafe FFI glue; the functions it declares are safe to call.
 #[cxx::bridge(namespace = "crownshape")]
@@ -143,7 +151,11 @@ impl Triangulator for CgalTriangulator {
     #[cfg(feature = "cgal")]
     fn triangulate(&self, points: &[DVec3]) -> Result<Triangulation, TriangulationError> {
         let insert_threads = bridge_threads(self.threads_for(points.len()));
-        let export_threads = bridge_threads(resolve_threads(self.threads));
+        let export_threads = bridge_threads(if points.len() < PARALLEL_EXPORT_MIN_POINTS {
+            1
+        } else {
+            resolve_threads(self.threads)
+        });
         let xyz = interleave(points);
         let mut raw =
             ffi::triangulate(&xyz, insert_threads, export_threads).map_err(backend_error)?;
