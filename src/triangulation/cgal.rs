@@ -37,6 +37,7 @@ pub const PARALLEL_MIN_POINTS: usize = 10_000;
 /// 0.15 ms against 1.85 ms at 30 points, 1.87 against 2.07 ms at 300, 23.2 against 21.8 ms at
 /// 3,000, 80.0 against 77.1 ms at 10,000. A test that triangulates thousands of tiny sets spent
 /// 80% of its time in TBB before this.
+#[cfg(feature = "cgal")]
 const PARALLEL_EXPORT_MIN_POINTS: usize = 1_000;
 
 #[cfg(feature = "cgal")]
