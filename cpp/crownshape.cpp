@@ -90,9 +90,9 @@ using ExactAlphaDelaunay = CGAL::Delaunay_triangulation_3<
     K, CGAL::Triangulation_data_structure_3<ExactAlphaVb, ExactAlphaCb>>;
 using ExactAlphaShape = CGAL::Alpha_shape_3<ExactAlphaDelaunay, CGAL::Tag_true>;
 // The second oracle, for one alpha only: CGAL's Fixed_alpha_shape_3 classifies each simplex with the
-// kernel's exact predicate (is its squared radius <= alpha?), builds no radius and sorts no spectrum.
-// On the 1.5M-point forest plot the exact Alpha_shape_3 above took 497 s on this machine, almost all
-// of it building and sorting its lazily exact spectrum.
+// kernel's exact predicate (is its squared radius <= alpha?) and builds no spectrum of radii. On the
+// 1.5M-point forest plot the exact Alpha_shape_3 above took 497 s on this machine; the test file that
+// checks it went from 696 s to 129 s with this one instead.
 using FixedAlphaVb = CGAL::Fixed_alpha_shape_vertex_base_3<K, Vb>;
 using FixedAlphaCb = CGAL::Fixed_alpha_shape_cell_base_3<K>;
 using FixedAlphaDelaunay =
