@@ -197,9 +197,7 @@ pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, Fores
     };
     forest.crs = crs;
     forest.points = points;
-    for tree in &mut forest.trees {
-        canonical_order(tree);
-    }
+    forest.trees.par_iter_mut().for_each(canonical_order);
     Ok(forest)
 }
 
@@ -244,9 +242,7 @@ pub fn from_points(
     };
     let mut forest = pooled(vec![cloud], vec![ids], attribute.to_string());
     forest.points = points.len();
-    for tree in &mut forest.trees {
-        canonical_order(tree);
-    }
+    forest.trees.par_iter_mut().for_each(canonical_order);
     Ok(forest)
 }
 
@@ -287,24 +283,34 @@ fn per_file(inputs: &[PathBuf], clouds: Vec<Cloud>) -> Result<Forest, ForestErro
     })
 }
 
+/// One cloud's points by tree id (the id's bits, -0.0 made 0.0): the id, the points, their
+/// classes; and the number of points with no tree.
+type Pool = (BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)>, usize);
+
 fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
     let all_classified = clouds.iter().all(|c| c.classes.is_some());
+    // Each cloud is pooled on its own, side by side; the trees are then joined across the
+    // clouds in input order. The order of a tree's points is not kept (canonical_order sorts
+    // them), so neither the file order nor the thread count shows in the trees.
+    let pools: Vec<Pool> = clouds
+        .into_par_iter()
+        .zip(ids)
+        .map(|(cloud, ids)| pool_cloud(&cloud, &ids, all_classified))
+        .collect();
     let mut by_id: BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)> = BTreeMap::new();
     let mut without_tree = 0;
-    for (cloud, ids) in clouds.into_iter().zip(ids) {
-        for (i, (p, id)) in cloud.points.iter().zip(&ids.values).enumerate() {
-            if id.is_nan() {
-                without_tree += 1;
-                continue;
-            }
-            // -0.0 and 0.0 are one tree.
-            let key = (id + 0.0).to_bits();
+    for (pool, without) in pools {
+        without_tree += without;
+        for (key, (id, mut points, mut classes)) in pool {
             let entry = by_id
                 .entry(key)
-                .or_insert_with(|| (*id + 0.0, Vec::new(), Vec::new()));
-            entry.1.push(*p);
-            if all_classified {
-                entry.2.push(cloud.classes.as_ref().map_or(0, |c| c[i]));
+                .or_insert_with(|| (id, Vec::new(), Vec::new()));
+            if entry.1.is_empty() {
+                entry.1 = points;
+                entry.2 = classes;
+            } else {
+                entry.1.append(&mut points);
+                entry.2.append(&mut classes);
             }
         }
     }
@@ -326,20 +332,45 @@ fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
     }
 }
 
-/// Sort a tree's points (and classes) by x, then y, then z, then class.
+/// The pool of one cloud (see [`Pool`]); classes are kept only when every cloud has them.
+fn pool_cloud(cloud: &Cloud, ids: &TreeIds, keep_classes: bool) -> Pool {
+    let mut by_id: BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)> = BTreeMap::new();
+    let mut without_tree = 0;
+    for (i, (p, id)) in cloud.points.iter().zip(&ids.values).enumerate() {
+        if id.is_nan() {
+            without_tree += 1;
+            continue;
+        }
+        // -0.0 and 0.0 are one tree.
+        let key = (id + 0.0).to_bits();
+        let entry = by_id
+            .entry(key)
+            .or_insert_with(|| (*id + 0.0, Vec::new(), Vec::new()));
+        entry.1.push(*p);
+        if keep_classes {
+            entry.2.push(cloud.classes.as_ref().map_or(0, |c| c[i]));
+        }
+    }
+    (by_id, without_tree)
+}
+
+/// Sort a tree's points (and classes) by x, then y, then z, then class. Points that compare
+/// equal are the same bits, so an unstable sort gives the one order.
 fn canonical_order(tree: &mut Tree) {
-    let mut order: Vec<usize> = (0..tree.points.len()).collect();
-    let class = |i: usize| tree.classes.as_ref().map_or(0, |c| c[i]);
-    order.sort_by(|&a, &b| {
-        let (p, q) = (tree.points[a], tree.points[b]);
+    let by_coordinates = |p: &DVec3, q: &DVec3| {
         p.x.total_cmp(&q.x)
             .then(p.y.total_cmp(&q.y))
             .then(p.z.total_cmp(&q.z))
-            .then(class(a).cmp(&class(b)))
-    });
-    tree.points = order.iter().map(|&i| tree.points[i]).collect();
-    if let Some(c) = &tree.classes {
-        tree.classes = Some(order.iter().map(|&i| c[i]).collect());
+    };
+    match tree.classes.take() {
+        None => tree.points.sort_unstable_by(by_coordinates),
+        Some(classes) => {
+            let mut pairs: Vec<(DVec3, u8)> = tree.points.iter().copied().zip(classes).collect();
+            pairs.sort_unstable_by(|(p, a), (q, b)| by_coordinates(p, q).then(a.cmp(b)));
+            let (points, classes) = pairs.into_iter().unzip();
+            tree.points = points;
+            tree.classes = Some(classes);
+        }
     }
 }
 
