@@ -408,10 +408,28 @@ fn failures_are_rows_and_the_folder_is_refused_overwritten_and_resumed() {
         Some(4)
     );
     assert_eq!(outputs(&out, true), first);
-    fs::remove_file(out.join("trees/3.json")).unwrap();
+    // Tree 3's row cut short at the journal's end, as a run killed while writing it leaves it:
+    // --resume grows tree 3 again, and only it, and its new row is a line of its own.
+    let journal = out.join("trees/journal.jsonl");
+    let text = fs::read_to_string(&journal).unwrap();
+    assert_eq!(text.lines().count(), 3, "{text}");
+    let (three, others): (Vec<&str>, Vec<&str>) =
+        text.lines().partition(|l| l.contains("\"tree_id\":\"3\""));
+    assert_eq!(three.len(), 1, "{text}");
+    let torn = format!("{}\n{}", others.join("\n"), &three[0][..three[0].len() / 2]);
+    fs::write(&journal, torn).unwrap();
     let resumed = forest(&[s(&plot), "-o", s(&out), "-v", "--resume"]);
     let log = String::from_utf8_lossy(&resumed.stderr);
     assert!(log.contains("tree 3:") && !log.contains("tree 1:"), "{log}");
+    assert_eq!(outputs(&out, true), first);
+    let text = fs::read_to_string(&journal).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert_eq!(last["tree_id"], "3", "{text}");
+    // A tree whose mesh is gone is grown again too.
+    fs::remove_file(out.join("trees/3.ply")).unwrap();
+    let resumed = forest(&[s(&plot), "-o", s(&out), "-v", "--resume"]);
+    let log = String::from_utf8_lossy(&resumed.stderr);
+    assert!(log.contains("tree 3:") && !log.contains("tree 2:"), "{log}");
     assert_eq!(outputs(&out, true), first);
     // Only the ball: every tree has a crown, exit 0.
     let ball = dir.path().join("ball.csv");
@@ -482,14 +500,10 @@ fn per_tree_files_and_ctrl_c_leave_only_complete_trees() {
         .spawn()
         .unwrap();
     // Interrupt once the first tree is complete.
+    let journal = out.join("trees/journal.jsonl");
     let first = std::time::Instant::now();
     loop {
-        let done = fs::read_dir(out.join("trees"))
-            .map(|d| {
-                d.flatten()
-                    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
-            })
-            .unwrap_or(false);
+        let done = fs::metadata(&journal).is_ok_and(|m| m.len() > 0);
         if done || first.elapsed().as_secs() > 60 {
             break;
         }
@@ -506,17 +520,22 @@ fn per_tree_files_and_ctrl_c_leave_only_complete_trees() {
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .collect();
     assert!(files.iter().all(|f| !f.contains(".tmp")), "{files:?}");
-    for f in files.iter().filter(|f| f.ends_with(".json")) {
+    // Every journal line is a whole row, and every ok row's mesh is there.
+    let text = fs::read_to_string(&journal).unwrap();
+    assert!(text.ends_with('\n'), "{text}");
+    for line in text.lines() {
+        let row: serde_json::Value = serde_json::from_str(line).unwrap();
+        let mesh = format!("{}.ply", row["tree_id"].as_str().unwrap());
         assert!(
-            files.contains(&f.replace(".json", ".ply")),
-            "{f} without its mesh: {files:?}"
+            row["status"] != "ok" || files.contains(&mesh),
+            "{mesh} journaled without its mesh: {files:?}"
         );
     }
     if status.code() == Some(130) {
         assert!(!out.join("crowns.csv").exists());
         assert!(
-            files.len() < 2 * scans.len(),
-            "interrupted before the end: {files:?}"
+            text.lines().count() < scans.len(),
+            "interrupted before the end: {text}"
         );
     }
     // --resume finishes the run; the tables are a clean run's.

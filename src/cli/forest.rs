@@ -1,7 +1,9 @@
 //! `crownshape forest`: a crown for every tree of segmented plots (or of one file per tree),
 //! written tree by tree into a folder, then one table, its JSON and a map layer.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -21,6 +23,12 @@ use super::args::{ForestArgs, MeshFormatArg};
 use super::progress::{note, Indicator};
 use super::reconstruct::{method, selection};
 use super::{backend, exit, limits, UsageError};
+
+/// In `DIR/trees`: the rows of the finished trees, one JSON line each, in the order the trees
+/// finished (so it depends on the threads, unlike the tables), each appended after the tree's
+/// mesh is in place. `--resume` reads it. One file, not a row beside every mesh: creating and
+/// renaming a second file per tree was 6% of a one-thread forest of small trees.
+const JOURNAL: &str = "journal.jsonl";
 
 /// The files a run writes at the top of its folder (the scene only with glTF trees).
 const TABLES: [&str; 6] = [
@@ -72,6 +80,7 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let bar = Indicator::trees(a.quiet, forest.trees.len() as u64);
     let points_done = AtomicUsize::new(0);
     let write_failures = Mutex::new(BTreeMap::new());
+    let journal = Journal::open(&trees_dir.join(JOURNAL))?;
     let new_rows = grow(forest, &params, |grown: Grown| {
         let mut row = Row::of(&grown);
         if let (Some(scene), Ok(crown)) = (&scene, &grown.crown) {
@@ -81,7 +90,7 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
                 scene.push(grown.id.clone(), node);
             }
         }
-        if let Err(e) = write_tree(&trees_dir, &grown, &row, extension, look) {
+        if let Err(e) = write_tree(&trees_dir, &grown, &row, &journal, extension, look) {
             write_failures
                 .lock()
                 .map(|mut f| f.insert(row.tree_id.clone(), format!("{e:#}")))
@@ -323,19 +332,30 @@ fn prepare_folder(a: &ForestArgs) -> Result<PathBuf> {
     Ok(trees)
 }
 
-/// With `--resume`, the trees whose row (written after the mesh) is in the folder: their rows,
-/// and the forest without them.
+/// With `--resume`, the trees whose row is in the journal (a failed tree's, or an ok tree's whose
+/// mesh is in the folder): their rows, and the forest without them. A line that does not parse
+/// (the last one of a run cut off while writing it) is skipped; of two rows of one tree, the
+/// later holds.
 fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, Vec<Row>)> {
     if !a.resume {
         return Ok((forest, Vec::new()));
     }
+    let text = std::fs::read_to_string(trees.join(JOURNAL)).unwrap_or_default();
+    let mut journaled: HashMap<String, Row> = text
+        .lines()
+        .filter_map(|line| serde_json::from_str::<Row>(line).ok())
+        .map(|r| (r.tree_id.clone(), r))
+        .collect();
+    let extension = extension(a.format);
     let mut rows = Vec::new();
     forest.trees.retain(|t| {
-        let path = trees.join(format!("{}.json", file_stem(&t.id)));
-        let row = std::fs::read_to_string(&path)
-            .ok()
-            .and_then(|text| serde_json::from_str::<Row>(&text).ok())
-            .filter(|r| r.tree_id == t.id.label && r.points == t.points.len());
+        let row = journaled.remove(&t.id.label).filter(|r| {
+            r.points == t.points.len()
+                && (!r.is_ok()
+                    || trees
+                        .join(format!("{}.{extension}", file_stem(&t.id)))
+                        .is_file())
+        });
         match row {
             Some(r) => {
                 rows.push(r);
@@ -355,8 +375,60 @@ fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, 
     Ok((forest, rows))
 }
 
-/// A tree's mesh, then its row (whose presence says the tree is complete).
-fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str, look: Look) -> Result<()> {
+/// [`JOURNAL`], open for appending.
+struct Journal {
+    file: Mutex<File>,
+    path: PathBuf,
+}
+
+impl Journal {
+    /// Open (or create) the journal at `path`; a last line cut short by an interrupted run is
+    /// ended, so the next row starts a line of its own.
+    fn open(path: &Path) -> Result<Journal> {
+        let context = || format!("cannot open {}", path.display());
+        let mut file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .read(true)
+            .open(path)
+            .with_context(context)?;
+        let len = file.metadata().with_context(context)?.len();
+        if len > 0 {
+            let mut last = [0u8];
+            file.seek(SeekFrom::Start(len - 1)).with_context(context)?;
+            file.read_exact(&mut last).with_context(context)?;
+            if last[0] != b'\n' {
+                file.write_all(b"\n").with_context(context)?;
+            }
+        }
+        Ok(Journal {
+            file: Mutex::new(file),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Append `row` as one line, in one write.
+    fn append(&self, row: &Row) -> Result<()> {
+        let mut line = serde_json::to_vec(row)?;
+        line.push(b'\n');
+        let mut file = self
+            .file
+            .lock()
+            .map_err(|_| anyhow::anyhow!("a tree's thread panicked"))?;
+        file.write_all(&line)
+            .with_context(|| format!("cannot write to {}", self.path.display()))
+    }
+}
+
+/// A tree's mesh, then its row in the journal (whose presence says the tree is complete).
+fn write_tree(
+    trees: &Path,
+    grown: &Grown,
+    row: &Row,
+    journal: &Journal,
+    extension: &str,
+    look: Look,
+) -> Result<()> {
     let stem = file_stem(&grown.id);
     if let Ok(crown) = &grown.crown {
         // Renamed into place whole, but not flushed one by one: a crash of the machine (not of
@@ -368,8 +440,7 @@ fn write_tree(trees: &Path, grown: &Grown, row: &Row, extension: &str, look: Loo
         };
         crown.write_with(trees.join(format!("{stem}.{extension}")), &options)?;
     }
-    write_json(&trees.join(format!("{stem}.json")), row, false)?;
-    Ok(())
+    journal.append(row)
 }
 
 /// What the run was asked and found, for `crowns.json`; the same bytes for any thread count and
@@ -430,34 +501,47 @@ fn write_tables(dir: &Path, rows: &[Row], summary: &Summary, params: &Params) ->
         Method::Local { .. } => "alpha0",
         Method::Global { .. } => "alpha",
     };
-    write_csv(&dir.join("crowns.csv"), rows, alpha)?;
-    let ok: Vec<&Row> = rows.iter().filter(|r| r.is_ok()).collect();
-    let totals = Totals {
-        crowns: ok.len(),
-        failed: rows.len() - ok.len(),
-        crown_volume: ok
+    let json = || {
+        let ok: Vec<&Row> = rows.iter().filter(|r| r.is_ok()).collect();
+        let totals = Totals {
+            crowns: ok.len(),
+            failed: rows.len() - ok.len(),
+            crown_volume: ok
+                .iter()
+                .filter_map(|r| r.metrics)
+                .map(|m| m.crown_volume)
+                .sum(),
+            projected_area: ok
+                .iter()
+                .filter_map(|r| r.metrics)
+                .map(|m| m.projected_area)
+                .sum(),
+        };
+        let plain: Vec<Row> = rows
             .iter()
-            .filter_map(|r| r.metrics)
-            .map(|m| m.crown_volume)
-            .sum(),
-        projected_area: ok
-            .iter()
-            .filter_map(|r| r.metrics)
-            .map(|m| m.projected_area)
-            .sum(),
+            .map(|r| Row {
+                projection: Vec::new(),
+                ..r.clone()
+            })
+            .collect();
+        write_json(
+            &dir.join("crowns.json"),
+            &serde_json::json!({ "run": summary, "totals": totals, "trees": plain }),
+            true,
+        )
     };
-    let plain: Vec<Row> = rows
-        .iter()
-        .map(|r| Row {
-            projection: Vec::new(),
-            ..r.clone()
-        })
-        .collect();
-    write_json(
-        &dir.join("crowns.json"),
-        &serde_json::json!({ "run": summary, "totals": totals, "trees": plain }),
-        true,
-    )?;
-    write_geojson(&dir.join("crowns.geojson"), rows, summary.crs.as_deref())?;
+    // The three tables side by side (20,500 rows took 0.85 s one after another); an error is
+    // reported in this order whatever finished first.
+    let (csv, (json, geojson)) = rayon::join(
+        || write_csv(&dir.join("crowns.csv"), rows, alpha),
+        || {
+            rayon::join(json, || {
+                write_geojson(&dir.join("crowns.geojson"), rows, summary.crs.as_deref())
+            })
+        },
+    );
+    csv?;
+    json?;
+    geojson?;
     Ok(())
 }
