@@ -41,7 +41,7 @@ fn coord(p: DVec3) -> Coord3D<f64> {
 #[inline]
 pub fn orientation(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Orientation {
     // Shewchuk's orient3d is det(p0 - p3, p1 - p3, p2 - p3) = -det(p1 - p0, p2 - p0, p3 - p0).
-    let det = robust::orient3d(coord(p0), coord(p1), coord(p2), coord(p3));
+    let det = filtered_orient3d(p0, p1, p2, p3).unwrap_or_else(|| exact_orient3d(p0, p1, p2, p3));
     if det < 0.0 {
         Orientation::Positive
     } else if det > 0.0 {
@@ -49,6 +49,35 @@ pub fn orientation(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Orientation {
     } else {
         Orientation::Zero
     }
+}
+
+/// Relative error bound of Shewchuk's orient3d determinant in doubles, `(7 + 56 eps) eps` with
+/// `eps = 2^-53`, taken over its permanent (Shewchuk 1997, `o3derrboundA`).
+const ORIENT_ERROR: f64 = (7.0 + 56.0 * f64::EPSILON / 2.0) * (f64::EPSILON / 2.0);
+/// A bound of orient3d's permanent by the largest difference `m`: three 2x2 minors of at most
+/// `2 m^2`, each times a difference, so `6 m^3`; 7 covers the rounding of `m^3` and of the
+/// products.
+const ORIENT_PERMANENT_PER_M3: f64 = 7.0;
+
+/// Shewchuk's orient3d determinant of `p0..p3` in doubles, evaluated as his is, when its sign is
+/// certain: the semi-static filter of [`filtered_insphere`] for orient3d. `None` when it is not
+/// (the caller then takes the exact determinant).
+#[inline]
+fn filtered_orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Option<f64> {
+    let (a, b, c) = (p0 - p3, p1 - p3, p2 - p3);
+    let m = a.abs().max(b.abs()).max(c.abs()).max_element();
+    let det = a.z * (b.x * c.y - c.x * b.y)
+        + b.z * (c.x * a.y - a.x * c.y)
+        + c.z * (a.x * b.y - b.x * a.y);
+    let bound = ORIENT_ERROR * ORIENT_PERMANENT_PER_M3 * (m * m * m);
+    (m >= FILTER_MIN_M && det.abs() > bound && bound.is_finite()).then_some(det)
+}
+
+/// Shewchuk's orient3d, exact in sign (`robust`'s adaptive evaluation).
+#[cold]
+#[inline(never)]
+fn exact_orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> f64 {
+    robust::orient3d(coord(p0), coord(p1), coord(p2), coord(p3))
 }
 
 /// Exact position of `q` relative to the circumsphere of the tetrahedron `p0, p1, p2, p3`, which
@@ -381,6 +410,65 @@ mod tests {
         // the 2,400 random ones almost never.
         assert!(
             (24..100).contains(&declined),
+            "{declined} of {checked} declined"
+        );
+    }
+
+    /// The orientation filter never answers against the exact determinant, and declines on a
+    /// plane: random quadruples at scales from 1e-20 to 1e40, and points exactly on the plane
+    /// `z = x` (with coordinates no float determinant gets exactly zero) and those moved by one
+    /// ulp, at those scales and far from the origin.
+    #[test]
+    fn filtered_orient3d_agrees_with_the_exact_sign() {
+        let ulp =
+            |x: f64, up: bool| f64::from_bits(if up { x.to_bits() + 1 } else { x.to_bits() - 1 });
+        let mut rng = crate::synthetic::SplitMix64(12);
+        let (mut checked, mut declined, mut zero) = (0, 0, 0);
+        for scale in [1e-20, 1e-3, 1.0, 7.3, 1e6, 1e40] {
+            for offset in [DVec3::ZERO, DVec3::new(4.5e5, 5.3e6, 120.0)] {
+                let s = |p: DVec3| p * scale + offset;
+                let mut sets: Vec<[DVec3; 4]> = (0..200)
+                    .map(|_| {
+                        // Scaled, not moved: an offset would flatten the smallest sets.
+                        let p = rng.unit_cube(4);
+                        [p[0], p[1], p[2], p[3]].map(|p| p * scale)
+                    })
+                    .collect();
+                let on_plane = |x: f64, y: f64| s(DVec3::new(x, y, x));
+                let [a, b, c] = [
+                    on_plane(0.1, 0.7),
+                    on_plane(12.3, -4.1),
+                    on_plane(-7.7, 3.3),
+                ];
+                let d = on_plane(1e3 + 0.3, 2.2);
+                for q in [
+                    d,
+                    DVec3::new(d.x, d.y, ulp(d.z, true)),
+                    DVec3::new(d.x, d.y, ulp(d.z, false)),
+                    DVec3::new(ulp(d.x, true), d.y, d.z),
+                ] {
+                    sets.push([a, b, c, q]);
+                }
+                for p in sets {
+                    let exact = exact_orient3d(p[0], p[1], p[2], p[3]);
+                    match filtered_orient3d(p[0], p[1], p[2], p[3]) {
+                        Some(det) => {
+                            assert_ne!(exact, 0.0, "{p:?}");
+                            assert_eq!(det < 0.0, exact < 0.0, "{p:?}");
+                        }
+                        None => declined += 1,
+                    }
+                    zero += usize::from(exact == 0.0);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 2000, "{checked}");
+        // Every exactly coplanar set declines, and so do most of those one ulp off the plane
+        // (44 of the 2,448 sets declined when this was written); the random ones almost never.
+        assert!(zero >= 12, "{zero} of {checked} coplanar");
+        assert!(
+            (zero..100).contains(&declined),
             "{declined} of {checked} declined"
         );
     }
