@@ -2,7 +2,8 @@
 # The forest at scale (docs/BENCHMARKS.md): a 10x10 tiling of the lidR plot as 100 LAZ tiles and
 # as 20,500 per-tree files, against CGAL's sequential triangulation of all its points at once.
 # Prints one line per run: case, threads, wall seconds, peak resident KB. RUNS (default 3) runs
-# of each, alternated.
+# of each, alternated. With BASE=/path/to/an/older/crownshape, every forest case also runs that
+# binary (its lines marked "base"), the two in turn and in swapped order every other round.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 data="${CROWNSHAPE_DATA:-$root/../shared/data}"
@@ -22,11 +23,21 @@ measure() { # name threads command...
   echo "$name threads$threads $(cat "$work/time")"
 }
 for i in $(seq "$runs"); do
+  builds=("$bin")
+  if [ -n "${BASE:-}" ]; then
+    if [ $((i % 2)) = 1 ]; then builds=("$BASE" "$bin"); else builds=("$bin" "$BASE"); fi
+  fi
   for t in 1 2; do
-    measure tiles "$t" "$bin" forest "$work"/tiles/*.laz -o "$work/out" -q --threads "$t" || true
+    for b in "${builds[@]}"; do
+      name=tiles; [ "$b" = "$bin" ] || name="tiles base"
+      measure "$name" "$t" "$b" forest "$work"/tiles/*.laz -o "$work/out" -q --threads "$t" || true
+    done
   done
   for t in 1 2; do
-    measure files "$t" "$bin" forest "$work"/files/*.xyz -o "$work/out" -q --threads "$t" || true
+    for b in "${builds[@]}"; do
+      name=files; [ "$b" = "$bin" ] || name="files base"
+      measure "$name" "$t" "$b" forest "$work"/files/*.xyz -o "$work/out" -q --threads "$t" || true
+    done
   done
   measure triangulate 1 "$bin" triangulate "$work/merged/merged.laz" -q --threads 1
   echo "triangulate_s $(grep triangulate_s "$work/stdout" | cut -d' ' -f2) read_s $(grep read_s "$work/stdout" | cut -d' ' -f2)"
