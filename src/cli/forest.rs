@@ -72,8 +72,8 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let summary = Summary::of(&forest, &a);
     // The preview draws every tree's points, and marks a failed tree at its points' centre.
     let preview = a.preview.as_ref().map(|_| Preview::of(&forest));
-    let (forest, mut rows) = resumed(forest, &trees_dir, &a)?;
     let extension = extension(a.format);
+    let (forest, mut rows) = resumed(forest, &trees_dir, extension, &a)?;
     let look = look(&a, &params);
     let scene = matches!(a.format, MeshFormatArg::Glb | MeshFormatArg::Gltf)
         .then(|| Mutex::new(GltfScene::new(look)));
@@ -336,7 +336,12 @@ fn prepare_folder(a: &ForestArgs) -> Result<PathBuf> {
 /// mesh is in the folder): their rows, and the forest without them. A line that does not parse
 /// (the last one of a run cut off while writing it) is skipped; of two rows of one tree, the
 /// later holds.
-fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, Vec<Row>)> {
+fn resumed(
+    mut forest: Forest,
+    trees: &Path,
+    extension: &str,
+    a: &ForestArgs,
+) -> Result<(Forest, Vec<Row>)> {
     if !a.resume {
         return Ok((forest, Vec::new()));
     }
@@ -346,7 +351,6 @@ fn resumed(mut forest: Forest, trees: &Path, a: &ForestArgs) -> Result<(Forest, 
         .filter_map(|line| serde_json::from_str::<Row>(line).ok())
         .map(|r| (r.tree_id.clone(), r))
         .collect();
-    let extension = extension(a.format);
     let mut rows = Vec::new();
     forest.trees.retain(|t| {
         let row = journaled.remove(&t.id.label).filter(|r| {

@@ -7,6 +7,7 @@
 pub mod table;
 
 use std::cmp::Ordering;
+use std::collections::btree_map::Entry;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -283,9 +284,12 @@ fn per_file(inputs: &[PathBuf], clouds: Vec<Cloud>) -> Result<Forest, ForestErro
     })
 }
 
-/// One cloud's points by tree id (the id's bits, -0.0 made 0.0): the id, the points, their
-/// classes; and the number of points with no tree.
-type Pool = (BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)>, usize);
+/// A tree being pooled: its id, its points, their classes.
+type Pooling = (f64, Vec<DVec3>, Vec<u8>);
+
+/// One cloud's trees by id (the id's bits, -0.0 made 0.0), and the number of points with no
+/// tree.
+type Pool = (BTreeMap<u64, Pooling>, usize);
 
 fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
     let all_classified = clouds.iter().all(|c| c.classes.is_some());
@@ -297,20 +301,20 @@ fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
         .zip(ids)
         .map(|(cloud, ids)| pool_cloud(&cloud, &ids, all_classified))
         .collect();
-    let mut by_id: BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)> = BTreeMap::new();
+    let mut by_id: BTreeMap<u64, Pooling> = BTreeMap::new();
     let mut without_tree = 0;
     for (pool, without) in pools {
         without_tree += without;
-        for (key, (id, mut points, mut classes)) in pool {
-            let entry = by_id
-                .entry(key)
-                .or_insert_with(|| (id, Vec::new(), Vec::new()));
-            if entry.1.is_empty() {
-                entry.1 = points;
-                entry.2 = classes;
-            } else {
-                entry.1.append(&mut points);
-                entry.2.append(&mut classes);
+        for (key, mut tree) in pool {
+            match by_id.entry(key) {
+                Entry::Vacant(e) => {
+                    e.insert(tree);
+                }
+                Entry::Occupied(mut e) => {
+                    let joined = e.get_mut();
+                    joined.1.append(&mut tree.1);
+                    joined.2.append(&mut tree.2);
+                }
             }
         }
     }
@@ -334,7 +338,7 @@ fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
 
 /// The pool of one cloud (see [`Pool`]); classes are kept only when every cloud has them.
 fn pool_cloud(cloud: &Cloud, ids: &TreeIds, keep_classes: bool) -> Pool {
-    let mut by_id: BTreeMap<u64, (f64, Vec<DVec3>, Vec<u8>)> = BTreeMap::new();
+    let mut by_id: BTreeMap<u64, Pooling> = BTreeMap::new();
     let mut without_tree = 0;
     for (i, (p, id)) in cloud.points.iter().zip(&ids.values).enumerate() {
         if id.is_nan() {

@@ -41,7 +41,7 @@ fn coord(p: DVec3) -> Coord3D<f64> {
 #[inline]
 pub fn orientation(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Orientation {
     // Shewchuk's orient3d is det(p0 - p3, p1 - p3, p2 - p3) = -det(p1 - p0, p2 - p0, p3 - p0).
-    let det = filtered_orient3d(p0, p1, p2, p3).unwrap_or_else(|| exact_orient3d(p0, p1, p2, p3));
+    let det = orient3d(p0, p1, p2, p3);
     if det < 0.0 {
         Orientation::Positive
     } else if det > 0.0 {
@@ -73,6 +73,13 @@ fn filtered_orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Option<f64> 
     (m >= FILTER_MIN_M && det.abs() > bound && bound.is_finite()).then_some(det)
 }
 
+/// Shewchuk's orient3d determinant, exact in sign: the filter's when it is certain, else the
+/// exact one.
+#[inline]
+fn orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> f64 {
+    filtered_orient3d(p0, p1, p2, p3).unwrap_or_else(|| exact_orient3d(p0, p1, p2, p3))
+}
+
 /// Shewchuk's orient3d, exact in sign (`robust`'s adaptive evaluation).
 #[cold]
 #[inline(never)]
@@ -86,7 +93,7 @@ fn exact_orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> f64 {
 pub fn side_of_sphere(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3, q: DVec3) -> SphereSide {
     // Shewchuk's insphere is positive for `q` inside when orient3d(p0, p1, p2, p3) > 0, and its
     // sign flips with the orientation.
-    let orient = robust::orient3d(coord(p0), coord(p1), coord(p2), coord(p3));
+    let orient = orient3d(p0, p1, p2, p3);
     let det = robust::insphere(coord(p0), coord(p1), coord(p2), coord(p3), coord(q));
     if orient == 0.0 || det == 0.0 {
         SphereSide::On
