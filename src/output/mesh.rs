@@ -3,7 +3,7 @@
 use std::io::{self, Write};
 use std::path::Path;
 
-use super::atomic::{check_target, write_atomically_with};
+use super::atomic::write_atomically_with;
 use super::encode::{
     first_non_finite, push_f64, push_ply_header, push_uint, push_xyz_line, write_ply_vertices,
     Chunked, PlyFaces,
@@ -20,19 +20,22 @@ use crate::boundary::Mesh;
 /// created.
 ///
 /// # Errors
-/// [`WriteError::UnsupportedFormat`]; the target checks of [`check_target`](super::check_target);
+/// [`WriteError::UnsupportedFormat`]; the target checks of [`check_target`](super::check_target)
+/// (made by the atomic write itself);
 /// [`WriteError::AlphaLengthMismatch`], [`WriteError::NonFiniteVertex`],
 /// [`WriteError::NonFiniteAlpha`], [`WriteError::FaceIndexOutOfRange`] or (PLY) [`WriteError::TooManyVertices`] for a mesh that
 /// cannot be written faithfully; the I/O errors of [`write_atomically`](super::write_atomically).
 pub fn write_mesh(path: &Path, mesh: &Mesh, opts: &WriteOptions) -> Result<(), WriteError> {
     let format = MeshFormat::from_path(path)?;
-    check_target(path)?;
     check_mesh(path, mesh, format)?;
     let sync = !opts.no_sync;
     if format == MeshFormat::Gltf {
-        // Two files: the document and its buffer.
+        // Two files: the document and its buffer (the scene checks both targets before either
+        // is written).
         return write_gltf(path, mesh, opts.look, sync);
     }
+    // One file: the atomic write makes the target checks itself (one look at the target, the
+    // parent only if the temporary file cannot be made), which a forest pays per tree.
     write_atomically_with(path, sync, |w| encode(w, mesh, format, opts, path))
 }
 
