@@ -1,6 +1,7 @@
 #!/bin/bash
 # The forest at scale (docs/BENCHMARKS.md): a 10x10 tiling of the lidR plot as 100 LAZ tiles and
-# as 20,500 per-tree files, against CGAL's sequential triangulation of all its points at once.
+# as 20,500 per-tree files, against CGAL's sequential triangulation of all its points at once
+# (both the backend's `triangulate_s`, with the export, and CGAL's bare insertion, `bare_delaunay_s`).
 # Prints one line per run: case, threads, wall seconds, peak resident KB. RUNS (default 3) runs
 # of each, alternated. With BASE=/path/to/an/older/crownshape, every forest case also runs that
 # binary (its lines marked "base"), the two in turn and in swapped order every other round.
@@ -41,4 +42,8 @@ for i in $(seq "$runs"); do
   done
   measure triangulate 1 "$bin" triangulate "$work/merged/merged.laz" -q --threads 1
   echo "triangulate_s $(grep triangulate_s "$work/stdout" | cut -d' ' -f2) read_s $(grep read_s "$work/stdout" | cut -d' ' -f2)"
+  # The issue's denominator: CGAL's bare Delaunay_triangulation_3 insertion of every point on one
+  # thread, no export (triangulate_s above also times the canonical export and the radii).
+  measure "bare delaunay" 1 "$bin" bench "$work/merged/merged.laz" --only delaunay --threads 1 --runs 1
+  echo "bare_delaunay_s $(grep -F 'CGAL Delaunay_triangulation_3' "$work/stdout" | cut -d'|' -f7 | tr -d ' ')"
 done
