@@ -128,30 +128,37 @@ impl Row {
         self.status == "ok"
     }
 
-    /// The row's values for the CSV, in the header's order (numbers at full precision: the
-    /// shortest text that reads back to the same `f64`).
-    fn csv_fields(&self) -> Vec<String> {
-        let num = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
-        let int = |v: Option<i64>| v.map_or_else(String::new, |v| v.to_string());
-        let mut f = vec![
-            csv_quote(&self.tree_id),
-            self.status.clone(),
-            csv_quote(&self.reason),
-            self.points.to_string(),
-            self.points_used.to_string(),
-        ];
+    /// The row as one CSV line (no line end) appended to `line`, in the header's order: numbers
+    /// at full precision (the shortest text that reads back to the same `f64`), empty fields
+    /// for what a failed tree lacks.
+    fn push_csv(&self, line: &mut String) {
+        use std::fmt::Write as _;
+        // Writing into a String cannot fail.
+        let field = |line: &mut String, v: &dyn std::fmt::Display| {
+            let _ = write!(line, ",{v}");
+        };
+        line.push_str(&csv_quote(&self.tree_id));
+        field(line, &self.status);
+        field(line, &csv_quote(&self.reason));
+        field(line, &self.points);
+        field(line, &self.points_used);
         match &self.metrics {
-            Some(m) => f.extend(m.columns().map(|v| format!("{v}"))),
-            None => f.extend(METRIC_COLUMNS.map(|_| String::new())),
+            Some(m) => m.columns().iter().for_each(|v| field(line, v)),
+            None => METRIC_COLUMNS.iter().for_each(|_| line.push(',')),
         }
-        f.extend([
-            num(self.alpha),
-            int(self.faces.map(|n| n as i64)),
-            int(self.genus),
-            int(self.components.map(|n| n as i64)),
-            format!("{}", self.seconds),
-        ]);
-        f
+        field(line, or_empty(&self.alpha));
+        field(line, or_empty(&self.faces));
+        field(line, or_empty(&self.genus));
+        field(line, or_empty(&self.components));
+        field(line, &self.seconds);
+    }
+}
+
+/// An optional value as a CSV field: empty when there is none.
+fn or_empty<T: std::fmt::Display>(v: &Option<T>) -> &dyn std::fmt::Display {
+    match v {
+        Some(v) => v,
+        None => &"",
     }
 }
 
@@ -180,7 +187,7 @@ pub fn write_csv(path: &Path, rows: &[Row], alpha_column: &str) -> Result<(), Wr
     let mut text = csv_header(alpha_column);
     text.push('\n');
     for row in rows {
-        text.push_str(&row.csv_fields().join(","));
+        row.push_csv(&mut text);
         text.push('\n');
     }
     write_atomically(path, |w| w.write_all(text.as_bytes()))
@@ -240,4 +247,86 @@ pub fn file_stem(id: &TreeId) -> String {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn failed(reason: &str) -> Row {
+        Row {
+            tree_id: "a,\"b\"".to_string(),
+            status: "failed".to_string(),
+            reason: reason.to_string(),
+            points: 3,
+            points_used: 0,
+            metrics: None,
+            alpha: None,
+            faces: None,
+            genus: None,
+            components: None,
+            seconds: 0.25,
+            projection: Vec::new(),
+        }
+    }
+
+    fn fields(row: &Row) -> Vec<String> {
+        let mut line = String::new();
+        row.push_csv(&mut line);
+        // Split outside quotes, as a CSV reader does.
+        let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+        for c in line.chars() {
+            match c {
+                '"' => quoted = !quoted,
+                ',' if !quoted => out.push(std::mem::take(&mut field)),
+                _ => field.push(c),
+            }
+        }
+        out.push(field);
+        out
+    }
+
+    #[test]
+    fn a_csv_line_has_a_field_per_column_quoted_where_needed() {
+        let columns = csv_header("alpha").split(',').count();
+        let row = failed("too few points, 3 \"distinct\"");
+        let f = fields(&row);
+        assert_eq!(f.len(), columns, "{f:?}");
+        // Doubled quotes read back as one (this split keeps neither).
+        assert_eq!(f[0], "a,b");
+        assert_eq!(f[2], "too few points, 3 distinct");
+        assert_eq!(f[3], "3");
+        assert!(f[5..columns - 1].iter().all(String::is_empty), "{f:?}");
+        assert_eq!(f[columns - 1], "0.25");
+
+        let metrics = Metrics {
+            tree_height: 0.1 + 0.2,
+            crown_base_height: 1e-300,
+            crown_length: 12.5,
+            crown_ratio: 1.0 / 3.0,
+            crown_volume: 1e21,
+            crown_area: 2.0,
+            projected_area: 3.0,
+            diameter_max: 4.0,
+            diameter_mean: 5.0,
+            hull_volume: 6.0,
+            hull_projected_area: 7.0,
+            centroid: [481295.1410229716, -3.5, 7.0],
+        };
+        let ok = Row {
+            status: "ok".to_string(),
+            reason: String::new(),
+            metrics: Some(metrics),
+            alpha: Some(4.428271425779276),
+            faces: Some(88),
+            genus: Some(-1),
+            components: Some(2),
+            ..failed("")
+        };
+        let f = fields(&ok);
+        assert_eq!(f.len(), columns, "{f:?}");
+        let back: Vec<f64> = f[5..19].iter().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(back, metrics.columns(), "numbers read back exactly");
+        assert_eq!(&f[19..], ["4.428271425779276", "88", "-1", "2", "0.25"]);
+    }
 }
