@@ -77,20 +77,25 @@ impl Row {
                 seconds: grown.seconds,
                 projection: c.projection().map(|p| p.polygons()).unwrap_or_default(),
             },
-            Err(e) => Row {
-                tree_id: id,
-                status: "failed".to_string(),
-                reason: e.to_string(),
-                points: grown.points,
-                points_used: 0,
-                metrics: None,
-                alpha: None,
-                faces: None,
-                genus: None,
-                components: None,
-                seconds: grown.seconds,
-                projection: Vec::new(),
-            },
+            Err(e) => Row::failed(id, e.to_string(), grown.points, grown.seconds),
+        }
+    }
+
+    /// The row of a tree that has no crown, and why.
+    fn failed(tree_id: String, reason: String, points: usize, seconds: f64) -> Row {
+        Row {
+            tree_id,
+            status: "failed".to_string(),
+            reason,
+            points,
+            points_used: 0,
+            metrics: None,
+            alpha: None,
+            faces: None,
+            genus: None,
+            components: None,
+            seconds,
+            projection: Vec::new(),
         }
     }
 
@@ -254,50 +259,28 @@ mod tests {
     use super::*;
 
     fn failed(reason: &str) -> Row {
-        Row {
-            tree_id: "a,\"b\"".to_string(),
-            status: "failed".to_string(),
-            reason: reason.to_string(),
-            points: 3,
-            points_used: 0,
-            metrics: None,
-            alpha: None,
-            faces: None,
-            genus: None,
-            components: None,
-            seconds: 0.25,
-            projection: Vec::new(),
-        }
+        Row::failed("a,\"b\"".to_string(), reason.to_string(), 3, 0.25)
     }
 
-    fn fields(row: &Row) -> Vec<String> {
+    fn line(row: &Row) -> String {
         let mut line = String::new();
         row.push_csv(&mut line);
-        // Split outside quotes, as a CSV reader does.
-        let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
-        for c in line.chars() {
-            match c {
-                '"' => quoted = !quoted,
-                ',' if !quoted => out.push(std::mem::take(&mut field)),
-                _ => field.push(c),
-            }
-        }
-        out.push(field);
-        out
+        line
     }
 
     #[test]
     fn a_csv_line_has_a_field_per_column_quoted_where_needed() {
         let columns = csv_header("alpha").split(',').count();
         let row = failed("too few points, 3 \"distinct\"");
-        let f = fields(&row);
-        assert_eq!(f.len(), columns, "{f:?}");
-        // Doubled quotes read back as one (this split keeps neither).
-        assert_eq!(f[0], "a,b");
-        assert_eq!(f[2], "too few points, 3 distinct");
-        assert_eq!(f[3], "3");
-        assert!(f[5..columns - 1].iter().all(String::is_empty), "{f:?}");
-        assert_eq!(f[columns - 1], "0.25");
+        // The id and the reason quoted, their quotes doubled; every column a failed tree lacks
+        // empty.
+        let empty = ",".repeat(columns - 6);
+        assert_eq!(
+            line(&row),
+            format!(
+                "\"a,\"\"b\"\"\",failed,\"too few points, 3 \"\"distinct\"\"\",3,0{empty},0.25"
+            )
+        );
 
         let metrics = Metrics {
             tree_height: 0.1 + 0.2,
@@ -314,6 +297,7 @@ mod tests {
             centroid: [481295.1410229716, -3.5, 7.0],
         };
         let ok = Row {
+            tree_id: "7".to_string(),
             status: "ok".to_string(),
             reason: String::new(),
             metrics: Some(metrics),
@@ -323,8 +307,9 @@ mod tests {
             components: Some(2),
             ..failed("")
         };
-        let f = fields(&ok);
-        assert_eq!(f.len(), columns, "{f:?}");
+        let text = line(&ok);
+        let f: Vec<&str> = text.split(',').collect();
+        assert_eq!(f.len(), columns, "{text}");
         let back: Vec<f64> = f[5..19].iter().map(|v| v.parse().unwrap()).collect();
         assert_eq!(back, metrics.columns(), "numbers read back exactly");
         assert_eq!(&f[19..], ["4.428271425779276", "88", "-1", "2", "0.25"]);
