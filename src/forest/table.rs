@@ -2,6 +2,7 @@
 //! and `crowns.geojson` (one crown projection per tree), atomically.
 #![warn(missing_docs)]
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -167,11 +168,13 @@ fn or_empty<T: std::fmt::Display>(v: &Option<T>) -> &dyn std::fmt::Display {
     }
 }
 
-fn csv_quote(s: &str) -> String {
+/// `s` as one CSV field: quoted (its quotes doubled) when it holds a separator, a quote or a
+/// line end, else as it is.
+fn csv_quote(s: &str) -> Cow<'_, str> {
     if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
+        Cow::Owned(format!("\"{}\"", s.replace('"', "\"\"")))
     } else {
-        s.to_string()
+        Cow::Borrowed(s)
     }
 }
 

@@ -70,7 +70,7 @@ fn filtered_orient3d(p0: DVec3, p1: DVec3, p2: DVec3, p3: DVec3) -> Option<f64> 
         + b.z * (c.x * a.y - a.x * c.y)
         + c.z * (a.x * b.y - b.x * a.y);
     let bound = ORIENT_ERROR * ORIENT_PERMANENT_PER_M3 * (m * m * m);
-    (m >= FILTER_MIN_M && det.abs() > bound && bound.is_finite()).then_some(det)
+    certain(det, bound, m)
 }
 
 /// Shewchuk's orient3d determinant, exact in sign: the filter's when it is certain, else the
@@ -149,6 +149,14 @@ fn filtered_insphere(p: &[DVec3; 4], q: DVec3) -> Option<f64> {
         + (b.length_squared() * cda - a.length_squared() * bcd);
     let m2 = m * m;
     let bound = INSPHERE_ERROR * PERMANENT_PER_M5 * (m2 * m2 * m);
+    certain(det, bound, m)
+}
+
+/// `det` when its sign is certain: above the error `bound` of its evaluation, with the bound
+/// finite and the largest difference `m` large enough that no product underflowed. The one test
+/// of both semi-static filters.
+#[inline]
+fn certain(det: f64, bound: f64, m: f64) -> Option<f64> {
     (m >= FILTER_MIN_M && det.abs() > bound && bound.is_finite()).then_some(det)
 }
 
