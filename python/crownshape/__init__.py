@@ -39,6 +39,7 @@ __all__ = [
     "InputError",
     "LimitError",
     "NoValidAlpha",
+    "backends",
     "forest",
     "read_cloud",
     "read_points",
@@ -226,6 +227,13 @@ class Cloud:
     attribute: Optional[str] = None
 
 
+def backends() -> tuple:
+    """The triangulation backends this installation has, by name: ``("cgal", "rust", "auto")``
+    where CGAL is built in (the Linux wheel, a source build), ``("rust", "auto")`` in the
+    pure-Rust wheel. Both backends return the same tetrahedra, so the same crowns."""
+    return tuple(_crownshape.backends())
+
+
 def read_points(path: PathLike) -> np.ndarray:
     """Read a point cloud (``.xyz .txt .csv .asc .ply .las .laz``) as an (N, 3) float64 array.
 
@@ -253,7 +261,7 @@ def reconstruct(
     alpha: Optional[float] = None,
     search: str = "exact",
     alpha0: Optional[float] = None,
-    backend: str = "cgal",
+    backend: Optional[str] = None,
     crown_base: Union[None, str, float] = None,
     outliers: bool = False,
     threads: int = 0,
@@ -270,7 +278,8 @@ def reconstruct(
         search: the global method's search, ``"exact"`` or ``"bisect"``.
         alpha0: the local method's base radius (default: its automatic rule).
         backend: ``"cgal"``, ``"rust"`` or ``"auto"`` (the Rust backend below 10,000 points, CGAL
-            from there): the same crown.
+            from there): the same crown. ``None``: ``"cgal"`` where this installation has it,
+            else ``"rust"`` (see :func:`backends`); asking for one it lacks is an InputError.
         crown_base: ``None``/``"none"``, ``"auto"`` (from the vertical profile), or a height in
             metres above the ground (a number, or a string such as ``"2.5"`` as the command
             line's ``--crown-base`` takes it); the points below it are the stem.

@@ -77,6 +77,9 @@ class Cloud:
 def read_points(path: PathLike) -> npt.NDArray[np.float64]:
     """Read a cloud (.xyz .txt .csv .asc .ply .las .laz) as an (N, 3) float64 array."""
 
+def backends() -> Tuple[BackendName, ...]:
+    """The triangulation backends this installation has: ("cgal", "rust", "auto") or ("rust", "auto")."""
+
 def read_cloud(path: PathLike, *, tree_id: Optional[str] = None) -> Cloud:
     """Read a cloud with its tree ids and LAS classes, where the file has them."""
 
@@ -87,7 +90,7 @@ def reconstruct(
     alpha: Optional[float] = None,
     search: SearchName = "exact",
     alpha0: Optional[float] = None,
-    backend: BackendName = "cgal",
+    backend: Optional[BackendName] = None,
     crown_base: CrownBase = None,
     outliers: bool = False,
     threads: int = 0,

@@ -35,13 +35,14 @@ def reconstruct(
     alpha: Optional[float] = None,
     search: str = "exact",
     alpha0: Optional[float] = None,
-    backend: str = "cgal",
+    backend: Optional[str] = None,
     crown_base: Any = None,
     outliers: bool = False,
     threads: int = 0,
     max_points: Optional[int] = None,
     max_memory: Optional[int] = None,
 ) -> NativeCrown: ...
+def backends() -> List[str]: ...
 def read_cloud(
     path: Union[str, os.PathLike[str]],
     *,

@@ -147,6 +147,39 @@ fn one_of(what: &str, value: &str, names: [&str; 2]) -> PyResult<bool> {
     }
 }
 
+/// The `backend` option as the library's choice: `None` is this build's default (CGAL where it
+/// is built in, else Rust); a backend this build lacks is an InputError naming the ones it has,
+/// before any work.
+fn chosen_backend(name: Option<&str>) -> PyResult<Backend> {
+    let Some(name) = name else {
+        return Ok(Backend::default());
+    };
+    let backend = name
+        .parse::<Backend>()
+        .map_err(|e| input_error(e.to_string()))?;
+    if Backend::available().contains(&backend) {
+        Ok(backend)
+    } else {
+        Err(input_error(format!(
+            "backend='{backend}' is not in this build of crownshape (a wheel without CGAL); \
+             use backend='rust', which returns the same tetrahedra, or 'auto' \
+             (crownshape.backends() lists this build's: {})",
+            backend_names().join(", ")
+        )))
+    }
+}
+
+fn backend_names() -> Vec<&'static str> {
+    Backend::available().iter().map(|b| b.as_str()).collect()
+}
+
+/// The triangulation backends this build has, by name: ('cgal', 'rust', 'auto') where CGAL is
+/// built in, ('rust', 'auto') in the pure-Rust wheel.
+#[pyfunction]
+fn backends() -> Vec<&'static str> {
+    backend_names()
+}
+
 /// The keyword options shared by `reconstruct` and `forest`, as the library's parameters, with
 /// the command line's rules (an option of the other method is refused).
 #[allow(clippy::too_many_arguments)]
@@ -155,15 +188,13 @@ fn params(
     alpha: Option<f64>,
     search: &str,
     alpha0: Option<f64>,
-    backend: &str,
+    backend: Option<&str>,
     crown_base: Option<&Bound<'_, PyAny>>,
     outliers: bool,
     threads: usize,
     limits: (Option<u64>, Option<u64>),
 ) -> PyResult<Params> {
-    let backend = backend
-        .parse::<Backend>()
-        .map_err(|e| input_error(e.to_string()))?;
+    let backend = chosen_backend(backend)?;
     let local = one_of("method", method, ["global", "local"])?;
     let bisect = one_of("search", search, ["exact", "bisect"])?;
     // The library's rule of which option belongs to which method, as the command line's.
@@ -323,7 +354,7 @@ impl NativeCrown {
 /// Reconstruct the crown of an (N, 3) C-contiguous float64 array, borrowed.
 #[pyfunction]
 #[pyo3(signature = (points, *, method = "global", alpha = None, search = "exact", alpha0 = None,
-    backend = "cgal", crown_base = None, outliers = false, threads = 0, max_points = None,
+    backend = None, crown_base = None, outliers = false, threads = 0, max_points = None,
     max_memory = None))]
 #[allow(clippy::too_many_arguments)]
 fn reconstruct(
@@ -333,7 +364,7 @@ fn reconstruct(
     alpha: Option<f64>,
     search: &str,
     alpha0: Option<f64>,
-    backend: &str,
+    backend: Option<&str>,
     crown_base: Option<Bound<'_, PyAny>>,
     outliers: bool,
     threads: usize,
@@ -428,7 +459,7 @@ type TreeMesh = (String, Vec<DVec3>, Vec<[u32; 3]>);
 /// meshes kept when `keep_meshes`).
 #[pyfunction]
 #[pyo3(signature = (points, tree_ids, classes = None, *, method = "global", alpha = None,
-    search = "exact", alpha0 = None, backend = "auto", crown_base = None, outliers = false,
+    search = "exact", alpha0 = None, backend = Some("auto"), crown_base = None, outliers = false,
     threads = 0, max_points = None, max_memory = None, attribute = "tree_id", meshes_dir = None,
     mesh_format = "ply", keep_meshes = false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
@@ -441,7 +472,7 @@ fn forest<'py>(
     alpha: Option<f64>,
     search: &str,
     alpha0: Option<f64>,
-    backend: &str,
+    backend: Option<&str>,
     crown_base: Option<Bound<'_, PyAny>>,
     outliers: bool,
     threads: usize,
@@ -564,6 +595,7 @@ fn _crownshape(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reconstruct, m)?)?;
     m.add_function(wrap_pyfunction!(read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(forest, m)?)?;
+    m.add_function(wrap_pyfunction!(backends, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

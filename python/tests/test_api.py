@@ -148,3 +148,20 @@ def test_forest_equals_the_command_lines_table(scan, run_cli, tmp_path):
         v, f = read_ply(theirs)
         np.testing.assert_array_equal(kept[tree][0], v)
         np.testing.assert_array_equal(kept[tree][1], f)
+
+
+def test_backends_say_what_this_build_has_and_give_one_crown():
+    have = crownshape.backends()
+    assert have in (("cgal", "rust", "auto"), ("rust", "auto"))
+    points = crownshape.read_points(SAMPLE)
+    default = crownshape.reconstruct(points)
+    # The default is CGAL where it is built in, else Rust.
+    assert default.report["backend"] == have[0]
+    for backend in have:
+        crown = crownshape.reconstruct(points, backend=backend)
+        np.testing.assert_array_equal(crown.vertices, default.vertices)
+        np.testing.assert_array_equal(crown.faces, default.faces)
+        assert crown.alpha == default.alpha and crown.volume == default.volume
+    if "cgal" not in have:
+        with pytest.raises(crownshape.InputError, match="backend='rust'"):
+            crownshape.reconstruct(points, backend="cgal")

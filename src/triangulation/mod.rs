@@ -170,6 +170,17 @@ impl Backend {
     /// The two triangulators (not [`Backend::Auto`], which picks one of them).
     pub const ALL: [Backend; 2] = [Backend::Cgal, Backend::Rust];
 
+    /// The choices this build can run: every one with the `cgal` feature; without it
+    /// [`Backend::Rust`] and [`Backend::Auto`] (which then always takes Rust), since
+    /// [`Backend::Cgal`] fails with [`TriangulationError::BackendUnavailable`].
+    pub fn available() -> &'static [Backend] {
+        if cfg!(feature = "cgal") {
+            &[Backend::Cgal, Backend::Rust, Backend::Auto]
+        } else {
+            &[Backend::Rust, Backend::Auto]
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             Backend::Cgal => "cgal",
@@ -282,6 +293,23 @@ mod tests {
             err,
             TriangulationError::TooFewPoints { distinct: 3 }
         ));
+    }
+
+    #[test]
+    fn every_available_backend_triangulates_and_the_default_is_one_of_them() {
+        let cube: Vec<DVec3> = (0..8)
+            .map(|k| DVec3::new(f64::from(k & 1), f64::from((k >> 1) & 1), f64::from(k >> 2)))
+            .collect();
+        assert!(Backend::available().contains(&Backend::default()));
+        for b in [Backend::Cgal, Backend::Rust, Backend::Auto] {
+            let made = b.triangulator().triangulate(&cube);
+            assert_eq!(
+                made.is_ok(),
+                Backend::available().contains(&b),
+                "{b}: {:?}",
+                made.err()
+            );
+        }
     }
 
     #[test]
