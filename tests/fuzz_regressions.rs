@@ -9,14 +9,16 @@ use crownshape::points::ReadError;
 #[path = "../fuzz/fuzz_targets/common.rs"]
 mod common;
 
-/// The inputs kept for `target`, sorted by name.
+/// The inputs kept for `target`, sorted by name. A regression test with nothing to replay
+/// proves nothing, so a missing or empty folder fails the test.
 fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("fuzz/regressions")
         .join(target);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.path()).collect())
-        .unwrap_or_default();
+    let entries = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("no inputs for {target}: {}: {e}", dir.display()));
+    let mut files: Vec<PathBuf> = entries.map(|e| e.unwrap().path()).collect();
+    assert!(!files.is_empty(), "no inputs for {target}: {} is empty", dir.display());
     files.sort();
     files
         .into_iter()
@@ -28,21 +30,37 @@ fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
 }
 
 #[test]
-fn read_text_regressions() {
+#[should_panic(expected = "no inputs for no_such_target")]
+fn a_missing_regression_folder_fails() {
+    inputs("no_such_target");
+}
+
+/// Replays a reader's kept inputs: each keeps the reader's promises (checked inside `read`),
+/// and the file's name says the outcome it must have: `refused-*` an error, `accepted-*` a
+/// cloud.
+fn replay_reader(target: &str, read: fn(&[u8]) -> Result<crownshape::Cloud, ReadError>) {
     common::init();
-    for (path, bytes) in inputs("read_text") {
-        eprintln!("{}", path.display());
-        let _ = common::read_text(&bytes);
+    for (path, bytes) in inputs(target) {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let result = read(&bytes);
+        eprintln!("{name}: {:?}", result.as_ref().map(|c| c.points.len()));
+        if name.starts_with("refused-") {
+            assert!(result.is_err(), "{name} was read as a cloud");
+        } else {
+            assert!(name.starts_with("accepted-"), "{name}: say refused- or accepted-");
+            assert!(result.is_ok(), "{name}: {}", chain(&result.unwrap_err()));
+        }
     }
 }
 
 #[test]
+fn read_text_regressions() {
+    replay_reader("read_text", common::read_text);
+}
+
+#[test]
 fn read_ply_regressions() {
-    common::init();
-    for (path, bytes) in inputs("read_ply") {
-        eprintln!("{}", path.display());
-        let _ = common::read_ply(&bytes);
-    }
+    replay_reader("read_ply", common::read_ply);
 }
 
 #[test]
