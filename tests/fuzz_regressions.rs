@@ -18,7 +18,11 @@ fn inputs(target: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let entries = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("no inputs for {target}: {}: {e}", dir.display()));
     let mut files: Vec<PathBuf> = entries.map(|e| e.unwrap().path()).collect();
-    assert!(!files.is_empty(), "no inputs for {target}: {} is empty", dir.display());
+    assert!(
+        !files.is_empty(),
+        "no inputs for {target}: {} is empty",
+        dir.display()
+    );
     files.sort();
     files
         .into_iter()
@@ -47,7 +51,10 @@ fn replay_reader(target: &str, read: fn(&[u8]) -> Result<crownshape::Cloud, Read
         if name.starts_with("refused-") {
             assert!(result.is_err(), "{name} was read as a cloud");
         } else {
-            assert!(name.starts_with("accepted-"), "{name}: say refused- or accepted-");
+            assert!(
+                name.starts_with("accepted-"),
+                "{name}: say refused- or accepted-"
+            );
             assert!(result.is_ok(), "{name}: {}", chain(&result.unwrap_err()));
         }
     }
