@@ -50,26 +50,33 @@ __version__ = _crownshape.__version__
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+def _native(values: Any, dtype: Any, what: str) -> np.ndarray:
+    """`values` as an array the native module can borrow: C-contiguous, aligned, of the
+    machine's byte order and `dtype`. An array that already is one is passed as it is (no
+    copy); anything else is converted with one copy. `np.ascontiguousarray` alone would pass an
+    unaligned array through (one unpickled from a byte buffer at an odd offset, as Dask's
+    workers receive them), which cannot be borrowed."""
+    if isinstance(values, np.ndarray):
+        flags = values.flags
+        if values.dtype == dtype and values.dtype.isnative and flags.c_contiguous and flags.aligned:
+            return values
+    try:
+        return np.array(values, dtype=dtype, order="C", copy=True)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{what} must be convertible to {np.dtype(dtype).name}: {e}") from None
+
+
 def _points(points: Any) -> np.ndarray:
-    """`points` as an (N, 3) C-contiguous float64 array: the array itself when it already is
-    one (no copy), else a converted copy; anything else is an InputError."""
-    if isinstance(points, np.ndarray) and points.dtype == np.float64 and points.flags.c_contiguous:
-        array = points
-    else:
-        try:
-            array = np.ascontiguousarray(points, dtype=np.float64)
-        except (TypeError, ValueError) as e:
-            raise InputError(f"points must be convertible to float64: {e}") from None
+    """`points` as an (N, 3) C-contiguous aligned float64 array (see `_native`); anything that
+    is not (N, 3) is an InputError."""
+    array = _native(points, np.float64, "points")
     if array.ndim != 2 or array.shape[1] != 3:
         raise InputError(f"points must be an (N, 3) array, not of shape {array.shape}")
     return array
 
 
 def _ids(tree_ids: Any, n: int) -> np.ndarray:
-    try:
-        ids = np.ascontiguousarray(tree_ids, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise InputError(f"tree_ids must be numbers: {e}") from None
+    ids = _native(tree_ids, np.float64, "tree_ids")
     if ids.ndim != 1 or ids.shape[0] != n:
         raise InputError(f"tree_ids must be one per point ({n}), not of shape {ids.shape}")
     return ids

@@ -118,9 +118,9 @@ fn interruptible<T: Send>(
     }
 }
 
-/// An (N, 3) C-contiguous float64 array as points, borrowed: DVec3 is three f64 (`repr(C)`,
-/// Pod through glam's `bytemuck` feature), so the cast checks length and alignment and copies
-/// nothing.
+/// An (N, 3) C-contiguous, aligned float64 array as points, borrowed: DVec3 is three f64
+/// (`repr(C)`, Pod through glam's `bytemuck` feature), so the cast checks length and alignment
+/// and copies nothing.
 fn as_points<'a>(array: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [DVec3]> {
     let shape = array.shape();
     if shape.len() != 2 || shape[1] != 3 {
@@ -128,11 +128,29 @@ fn as_points<'a>(array: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [DVec3]> 
             "points must be an (N, 3) array, not of shape {shape:?}"
         )));
     }
-    let flat = array.as_slice().map_err(|_| {
-        input_error("points must be C-contiguous (numpy.ascontiguousarray makes them so)")
-    })?;
+    let flat = borrowed("points", array)?;
     bytemuck::try_cast_slice(flat)
         .map_err(|e| input_error(format!("points cannot be read as (x, y, z) triples: {e}")))
+}
+
+/// A C-contiguous, aligned array's elements, borrowed; the error says which of the two it is
+/// not (the package's `_native` makes every array-like both, copying at most once). An
+/// F-ordered array is refused, not read in the wrong order.
+fn borrowed<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    what: &str,
+    array: &'a numpy::PyReadonlyArray<'_, T, D>,
+) -> PyResult<&'a [T]> {
+    if !array.is_c_contiguous() {
+        return Err(input_error(format!(
+            "{what} must be a C-ordered array (numpy.ascontiguousarray makes one)"
+        )));
+    }
+    array.as_slice().map_err(|_| {
+        input_error(format!(
+            "{what}: the array's data is not aligned to its element size (as after unpickling \
+             from a byte buffer at an odd offset); numpy.array({what}, copy=True) aligns it"
+        ))
+    })
 }
 
 /// Whether `value` is the second of the two `names` the option `what` takes (false for the
@@ -513,14 +531,9 @@ fn forest<'py>(
         Method::Global { .. } => "alpha",
     });
     let xyz = as_points(&points)?;
-    let ids = tree_ids
-        .as_slice()
-        .map_err(|_| input_error("tree_ids must be a contiguous 1-D array"))?;
+    let ids = borrowed("tree_ids", &tree_ids)?;
     let classes = match &classes {
-        Some(c) => Some(
-            c.as_slice()
-                .map_err(|_| input_error("classes must be a contiguous 1-D array"))?,
-        ),
+        Some(c) => Some(borrowed("classes", c)?),
         None => None,
     };
     if let Some(dir) = &meshes_dir {

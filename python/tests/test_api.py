@@ -6,6 +6,7 @@ import csv
 import json
 import math
 import os
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -165,3 +166,44 @@ def test_backends_say_what_this_build_has_and_give_one_crown():
     if "cgal" not in have:
         with pytest.raises(crownshape.InputError, match="backend='rust'"):
             crownshape.reconstruct(points, backend="cgal")
+
+
+def misaligned(points: np.ndarray) -> np.ndarray:
+    """`points` as an unpickled array can be: C-contiguous float64 over a byte buffer that
+    starts one byte past an 8-byte boundary (pickle protocol 5 with out-of-band buffers, as
+    Dask's workers receive arrays)."""
+    buffers = []
+    data = pickle.dumps(points, protocol=5, buffer_callback=buffers.append)
+    raw = buffers[0].raw()
+    shifted = bytearray(raw.nbytes + 1)
+    shifted[1:] = raw
+    out = pickle.loads(data, buffers=[memoryview(shifted)[1:]])
+    assert out.flags.c_contiguous and not out.flags.aligned and out.dtype == np.float64
+    return out
+
+
+def test_an_unaligned_c_contiguous_array_is_reconstructed():
+    points = crownshape.read_points(SAMPLE)
+    reference = crownshape.reconstruct(points, backend="rust", threads=1)
+    crown = crownshape.reconstruct(misaligned(points), backend="rust", threads=1)
+    np.testing.assert_array_equal(crown.vertices, reference.vertices)
+    np.testing.assert_array_equal(crown.faces, reference.faces)
+    # The forest's ids arrive the same way.
+    ids = np.repeat([1.0, 2.0], [len(points) // 2, len(points) - len(points) // 2])
+    unaligned_ids = misaligned(ids.reshape(-1, 1))[:, 0]
+    assert not unaligned_ids.flags.aligned
+    mine = crownshape.forest(misaligned(points), unaligned_ids, threads=1)
+    theirs = crownshape.forest(points, ids, threads=1)
+    assert mine.keys() == theirs.keys() and mine["status"] == ["ok", "ok"]
+    for name in mine:
+        if name != "seconds":
+            assert mine[name] == theirs[name], name
+
+
+def test_the_native_module_says_what_is_wrong_with_an_array_it_cannot_borrow():
+    # The package never passes these (it copies them once); a direct caller is told why.
+    points = crownshape.read_points(SAMPLE)
+    with pytest.raises(crownshape.InputError, match="must be a C-ordered array"):
+        crownshape._crownshape.reconstruct(np.asfortranarray(points))
+    with pytest.raises(crownshape.InputError, match="not aligned to its element size"):
+        crownshape._crownshape.reconstruct(misaligned(points))

@@ -89,3 +89,33 @@ def test_trees_cut_by_a_tile_edge_are_pooled(client, scan, tmp_path):
     pooled = pooled[pooled.tree_id != "-1"].reset_index(drop=True)
     whole = pd.DataFrame(crownshape.forest(cloud.points, cloud.tree_ids, threads=1))
     assert_same_table(pooled, whole)
+
+
+def on_worker(points, ids, pad):
+    """What a worker sees and makes of the arrays it is sent (`pad`, a few bytes, moves the
+    arrays' offsets in the message)."""
+    crown = crownshape.reconstruct(points, threads=1)
+    table = crownshape.forest(points, ids, threads=1)
+    return (points.flags.aligned, ids.flags.aligned), crown.vertices, crown.faces, table
+
+
+def test_a_worker_reconstructs_the_arrays_it_receives(client):
+    # A worker unpickles arrays from its network frames at whatever offset they land: they
+    # are C-contiguous float64 but often not aligned (seen: 1 to 7 bytes past a multiple of 8),
+    # which the package refused as "not C-contiguous".
+    points = crownshape.read_points(REPO / "data" / "sample_tree.xyz")
+    ids = np.repeat([3.0, 7.0], [len(points) // 2, len(points) - len(points) // 2])
+    crown = crownshape.reconstruct(points, threads=1)
+    here = crownshape.forest(points, ids, threads=1)
+    assert here["status"] == ["ok", "ok"]
+    seen = []
+    for pad in range(8):
+        sent = client.submit(on_worker, points, ids, b"x" * pad, pure=False)
+        aligned, vertices, faces, table = sent.result()
+        seen.append(aligned)
+        np.testing.assert_array_equal(vertices, crown.vertices)
+        np.testing.assert_array_equal(faces, crown.faces)
+        assert {k: v for k, v in table.items() if k != "seconds"} == {
+            k: v for k, v in here.items() if k != "seconds"
+        }
+    print("aligned (points, ids) on the worker:", seen)
