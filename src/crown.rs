@@ -19,9 +19,9 @@ use crate::metrics::{measure, Heights, Hull, Metrics, Projection};
 use crate::output::{write_mesh, write_points, WriteOptions};
 use crate::params::{Method, Params, Progress, Stage};
 use crate::pipeline::{prepare_with, Extracted, Prepared, Search};
-use crate::points::Cloud;
+use crate::points::{Cloud, Spread};
 use crate::selection::{lowest, select, Selected, SelectionReport};
-use crate::triangulation::{Backend, NO_CELL};
+use crate::triangulation::{Backend, TriangulationError, NO_CELL};
 
 /// Seconds per stage. [`reconstruct`] fills the stages it runs; `read_s` and `write_s` are the
 /// caller's (the command line sets them), `total_s` is their sum unless the caller sets it.
@@ -544,7 +544,14 @@ fn build(
     // Auto picks by the size of what is triangulated, the selected points.
     let backend = params.backend.for_points(points.as_slice().len());
     let prepared = staged(params, stage, || {
-        prepare_with(points.as_slice(), backend, params.threads)
+        let prepared = prepare_with(points.as_slice(), backend, params.threads)?;
+        // Exactly degenerate points are the triangulation's error; points a few ulps off a
+        // line or plane triangulate, into slivers that are no crown.
+        let spread = Spread::of(points.as_slice());
+        match spread.degenerate_dimension() {
+            Some(dimension) => Err(TriangulationError::NearlyDegenerate { dimension, spread }),
+            None => Ok(prepared),
+        }
     })?;
     let heights = Heights {
         ground_z: selection.report.ground_z,

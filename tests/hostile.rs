@@ -173,6 +173,7 @@ fn cases() -> Vec<Case> {
         case("three distinct points, repeated", "three.xyz", "0 0 0\n1 0 0\n0 1 0\n".repeat(50), 2, &["three.xyz", "150 points, 3 distinct"]),
         case("all points collinear", "line.xyz", (0..100).map(|i| format!("{} {} {}\n", i, 2 * i, -3 * i)).collect::<String>(), 2, &["line.xyz", "collinear", "points 0 and 1"]),
         case("a single flat wall of points", "wall.xyz", (0..10_000).map(|i| format!("{} 7.25 {}\n", i % 100, i / 100)).collect::<String>(), 2, &["wall.xyz", "all 10000 points are coplanar"]),
+        case("twelve points on a line up to LAS rounding, near x = 5e5", "lasline.xyz", [3, 41, 90, 211, 305, 477, 512, 800, 1203, 1500, 2044, 2999].iter().map(|&k: &i32| format!("{:.3} {:.3} {:.3}\n", 500_000.0 + 0.002 * f64::from(k), 4_100_000.0 + 0.001 * f64::from(k), 1_500.0 + 0.003 * f64::from(k))).collect::<String>(), 2, &["lasline.xyz", "lie on a line to within", "too thin for a crown"]),
         case("a tilted plane, exactly", "tilted.csv", (0..900).map(|i| { let (s, t) = (i % 30, i / 30); format!("{s},{t},{}\n", 3 * s - 2 * t + 5) }).collect::<String>(), 2, &["tilted.csv", "coplanar"]),
         // Text structure.
         case("a field that is not a number", "word.xyz", format!("1 2 3\n4 5 six\n{good_text}"), 2, &["word.xyz", "line 2", "field 3 (\"six\") is not a number"]),

@@ -23,6 +23,7 @@ pub mod ids;
 mod las;
 mod ply;
 mod recentre;
+mod spread;
 mod text;
 mod validate;
 
@@ -34,6 +35,7 @@ use glam::DVec3;
 
 pub use error::{LineProblem, ReadError};
 pub use recentre::{recentre, Recentred};
+pub use spread::{Spread, MIN_SPREAD, MIN_SPREAD_ULPS};
 pub use validate::{MAX_COORDINATE, MIN_COORDINATE};
 
 /// The file formats [`read_points`] reads.

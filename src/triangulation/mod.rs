@@ -100,6 +100,14 @@ pub enum TriangulationError {
     /// At least 4 distinct points, all on one plane (`dimension` 2) or one line (`dimension` 1).
     #[error("{}", degenerate_message(*.dimension, *.distinct))]
     Degenerate { dimension: u8, distinct: usize },
+    /// The points lie on a line (`dimension` 1) or a plane (2) up to the rounding of their
+    /// coordinates: a triangulation of slivers exists, but no crown
+    /// ([`crate::points::Spread`]; checked before a crown's triangulation).
+    #[error("{}", nearly_degenerate_message(*.dimension, .spread))]
+    NearlyDegenerate {
+        dimension: u8,
+        spread: crate::points::Spread,
+    },
     /// The backend itself failed (for CGAL: the `what()` of a C++ exception).
     #[error("the {backend} triangulation failed: {message}")]
     Backend {
@@ -118,6 +126,22 @@ fn degenerate_message(dimension: u8, distinct: usize) -> String {
     format!("all {distinct} distinct points are {what}: the input has no 3D triangulation")
 }
 
+fn nearly_degenerate_message(dimension: u8, s: &crate::points::Spread) -> String {
+    let (what, off) = if dimension == 1 {
+        ("a line", s.width)
+    } else {
+        ("a plane", s.thickness)
+    };
+    format!(
+        "the points lie on {what} to within {off:.3e} over a length of {:.3e} (in the input's \
+         units; {:.1e} of it): too thin for a crown, which must reach at least {:.3e} off every \
+         line and plane (a millionth of its length)",
+        s.length,
+        off / s.length,
+        s.tolerance
+    )
+}
+
 impl TriangulationError {
     /// Whether the caller is to blame (too few distinct points, all coplanar or collinear, a
     /// backend this build lacks) rather than the backend, which failed.
@@ -125,6 +149,7 @@ impl TriangulationError {
         match self {
             Self::TooFewPoints { .. }
             | Self::Degenerate { .. }
+            | Self::NearlyDegenerate { .. }
             | Self::BackendUnavailable { .. } => true,
             Self::Backend { .. } => false,
         }
