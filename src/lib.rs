@@ -93,6 +93,7 @@
 #![deny(unsafe_code)]
 
 pub mod alpha_search;
+pub mod appearance;
 pub mod boundary;
 pub mod classification;
 mod crown;

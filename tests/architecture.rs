@@ -1,7 +1,9 @@
 //! The module graph of ARCHITECTURE.md, drawn from the code: every `crate::MODULE` path in a
 //! top-level module's non-test code is an edge. The graph must have no cycle, and the block
 //! between the markers in ARCHITECTURE.md must be exactly the graph drawn here (the failure
-//! message prints the block to paste).
+//! message prints the block to paste). Inside every folder, at any depth, the files must not
+//! form a cycle either: a file's `super::x` or `crate::folder::x` path names its sibling `x`,
+//! or the sibling `mod.rs` re-exports the item `x` from.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -173,6 +175,188 @@ fn cycle(g: &Graph) -> Option<Vec<String>> {
     let mut done = BTreeSet::new();
     g.keys()
         .find_map(|m| visit(g, m, &mut Vec::new(), &mut done))
+}
+
+/// The identifiers a `use` tree or path starts with, after a prefix: `a::b` gives `a`,
+/// `{a, b::c, d as e}` gives `a`, `b`, `d`.
+fn heads(rest: &str) -> Vec<String> {
+    let ident = |t: &str| -> String {
+        t.trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let Some(group) = rest.strip_prefix('{') else {
+        return vec![ident(rest)];
+    };
+    let (mut depth, mut entry, mut out) = (0usize, String::new(), Vec::new());
+    for c in group.chars() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => break,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                out.push(ident(&entry));
+                entry.clear();
+                continue;
+            }
+            _ => {}
+        }
+        entry.push(c);
+    }
+    out.push(ident(&entry));
+    out.retain(|h| !h.is_empty());
+    out
+}
+
+/// The graph of one folder's files (`name` and text of each `.rs` file, `mod` for `mod.rs`,
+/// and the sub-folders by name with empty text): an edge from a file to each sibling it names
+/// through `super::` or `crate::<folder>::`, directly or by an item `mod.rs` re-exports from it.
+fn folder_graph(folder: &str, files: &[(String, String)]) -> Graph {
+    let siblings: BTreeSet<&str> = files
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .filter(|n| *n != "mod")
+        .collect();
+    let mut reexported: BTreeMap<String, String> = BTreeMap::new();
+    for (_, text) in files.iter().filter(|(n, _)| n == "mod") {
+        for line in non_test_lines(text).0 {
+            let line = line.trim_start();
+            let Some(tree) = ["pub use ", "pub(crate) use ", "use "]
+                .iter()
+                .find_map(|p| line.strip_prefix(p))
+            else {
+                continue;
+            };
+            let Some((from, items)) = tree.split_once("::") else {
+                continue;
+            };
+            if siblings.contains(from) {
+                for item in heads(items) {
+                    reexported.insert(item, from.to_string());
+                }
+            }
+        }
+    }
+    let full_prefix = format!("crate::{folder}::");
+    let mut g = Graph::new();
+    for (name, text) in files.iter().filter(|(n, _)| n != "mod") {
+        let deps = g.entry(name.clone()).or_default();
+        for line in non_test_lines(text).0 {
+            if line.trim_start().starts_with("//") {
+                continue;
+            }
+            for prefix in ["super::", full_prefix.as_str()] {
+                for (i, _) in line.match_indices(prefix) {
+                    if prefix == "super::" && line[..i].ends_with("::") {
+                        continue; // `super::super::` or a longer path: not this folder
+                    }
+                    for head in heads(&line[i + prefix.len()..]) {
+                        let to = if siblings.contains(head.as_str()) {
+                            Some(head)
+                        } else {
+                            reexported.get(&head).cloned()
+                        };
+                        if let Some(to) = to.filter(|t| t != name) {
+                            deps.insert(to);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    g
+}
+
+/// Every folder of `src/` (but the binary's `cli/`) at any depth, by its path from `src/`, with
+/// its files for [`folder_graph`]; test-only files are left out.
+fn folders() -> Vec<(String, Vec<(String, String)>)> {
+    fn walk(dir: &Path, rel: &str, out: &mut Vec<(String, Vec<(String, String)>)>) {
+        let mut files = Vec::new();
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .expect("folder")
+            .map(|e| e.expect("entry").path())
+            .collect();
+        entries.sort();
+        for p in &entries {
+            let name = p.file_stem().unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                walk(p, &format!("{rel}::{name}"), out);
+                files.push((name, String::new()));
+            } else if p.extension().is_some_and(|e| e == "rs") {
+                files.push((name, std::fs::read_to_string(p).expect("source")));
+            }
+        }
+        let test_only: BTreeSet<String> = files
+            .iter()
+            .filter(|(n, _)| n == "mod")
+            .flat_map(|(_, t)| non_test_lines(t).1)
+            .collect();
+        files.retain(|(n, _)| !test_only.contains(n));
+        out.push((rel.to_string(), files));
+    }
+    let mut out = Vec::new();
+    for m in modules() {
+        let dir = src().join(&m);
+        if dir.is_dir() {
+            walk(&dir, &m, &mut out);
+        }
+    }
+    out
+}
+
+#[test]
+fn no_folder_has_a_cycle_between_its_files() {
+    let folders = folders();
+    assert!(
+        folders.iter().any(|(f, _)| f == "output") && folders.iter().any(|(f, _)| f == "points"),
+        "{:?}",
+        folders.iter().map(|(f, _)| f).collect::<Vec<_>>()
+    );
+    for (folder, files) in &folders {
+        let g = folder_graph(folder, files);
+        assert_eq!(
+            cycle(&g),
+            None,
+            "a dependency cycle between the files of src/{folder}: {g:?}"
+        );
+    }
+}
+
+#[test]
+fn the_folder_graph_sees_siblings_through_super_and_reexports() {
+    let files = |format: &str| {
+        vec![
+            (
+                "mod".to_string(),
+                "mod format;\nmod gltf;\npub use gltf::{write_gltf, Look};\n".to_string(),
+            ),
+            ("format".to_string(), format.to_string()),
+            (
+                "gltf".to_string(),
+                "use super::format::MeshFormat;\n".to_string(),
+            ),
+        ]
+    };
+    // The cycle output/ had: format.rs used gltf's Look, gltf.rs format's MeshFormat.
+    for format in [
+        "use super::gltf::Look;\n",
+        "use super::{error::WriteError, gltf::Look};\n",
+        "use super::Look;\n",
+        "use crate::output::Look;\n",
+    ] {
+        let g = folder_graph("output", &files(format));
+        assert!(cycle(&g).is_some(), "{format}: {g:?}");
+    }
+    // Comments, tests and longer paths are not edges.
+    for format in [
+        "/// [`Look`](super::gltf::Look)\n",
+        "#[cfg(test)]\nmod tests {\n    use super::gltf::Look;\n}\n",
+        "use super::super::gltf::Look;\n",
+    ] {
+        let g = folder_graph("output", &files(format));
+        assert_eq!(cycle(&g), None, "{format}: {g:?}");
+    }
 }
 
 #[test]

@@ -10,7 +10,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crownshape::output::{read_mesh, write_mesh, Colouring, GltfScene, Look};
+use crownshape::appearance::{Colouring, Look};
+use crownshape::output::{read_mesh, write_mesh, GltfScene};
 use crownshape::{read_points, reconstruct_cloud, Backend, Mesh, Method, Params, WriteOptions};
 use glam::DVec3;
 

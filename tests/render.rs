@@ -8,7 +8,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crownshape::output::Colouring;
+use crownshape::appearance::Colouring;
 use crownshape::render::{render, Picture, RenderOptions, View};
 use crownshape::{read_points, reconstruct_cloud, Mesh, Params};
 use glam::DVec3;

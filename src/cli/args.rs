@@ -150,15 +150,15 @@ pub struct LookArgs {
     /// glTF colour: alpha (a ramp over the local method's face alphas), height, uniform, or
     /// #RRGGBB [default: alpha for the local method, else a green].
     #[arg(long, value_name = "COLOUR", value_parser = parse_colouring)]
-    pub colour: Option<crownshape::output::Colouring>,
+    pub colour: Option<crownshape::appearance::Colouring>,
     /// glTF opacity, 0 (invisible) to 1 (opaque); below 1 the material blends.
     #[arg(long, value_name = "A", default_value_t = 1.0, value_parser = parse_opacity)]
     pub opacity: f32,
 }
 
-pub fn parse_colouring(s: &str) -> Result<crownshape::output::Colouring, String> {
+pub fn parse_colouring(s: &str) -> Result<crownshape::appearance::Colouring, String> {
     s.parse()
-        .map_err(|e: crownshape::output::ColouringParseError| e.to_string())
+        .map_err(|e: crownshape::appearance::ColouringParseError| e.to_string())
 }
 
 fn parse_opacity(s: &str) -> Result<f32, String> {
@@ -188,7 +188,7 @@ pub struct RenderArgs {
     /// Colour: alpha (the local method's face alphas), height, uniform, or #RRGGBB [default:
     /// alpha where the meshes carry alphas, else a green].
     #[arg(long, value_name = "COLOUR", value_parser = parse_colouring)]
-    pub colour: Option<crownshape::output::Colouring>,
+    pub colour: Option<crownshape::appearance::Colouring>,
     /// Samples per pixel along each axis, averaged (1: none).
     #[arg(long, value_name = "N", default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
     pub supersample: u32,

@@ -13,9 +13,10 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 
+use crownshape::appearance::{Colouring, Look};
 use crownshape::forest::table::{file_stem, write_csv, write_geojson, Row};
 use crownshape::forest::{gather, grow, Forest, Grown};
-use crownshape::output::{write_json, Colouring, GltfNode, GltfScene, Look};
+use crownshape::output::{write_json, GltfNode, GltfScene};
 use crownshape::render::{forest_preview, PreviewTree};
 use crownshape::{DVec3, Method, Params, WriteOptions};
 
@@ -219,10 +220,8 @@ fn extension(f: MeshFormatArg) -> &'static str {
 
 /// The glTF look: as asked, else the local method's face alphas or one green.
 fn look(a: &ForestArgs, params: &Params) -> Look {
-    let colour = a.look.colour.unwrap_or(match params.method {
-        Method::Local { .. } => Colouring::Alpha,
-        Method::Global { .. } => Colouring::default(),
-    });
+    let local = matches!(params.method, Method::Local { .. });
+    let colour = a.look.colour.unwrap_or(Colouring::default_for(local));
     Look {
         colour,
         opacity: a.look.opacity,

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Result};
 
-use crownshape::output::{check_target, Colouring, Look, MeshFormat, PointFormat};
+use crownshape::appearance::{Colouring, Look};
+use crownshape::output::{check_target, MeshFormat, PointFormat};
 use crownshape::{
     reconstruct_cloud, Classes, Crown, Method, MethodOptions, Outliers, Params, ParamsError,
     Selection, WriteOptions,
@@ -112,11 +113,7 @@ fn outputs(a: &ReconstructArgs) -> Result<Outputs> {
     }
     let local = a.method.method == MethodArg::Local || a.lod.is_some();
     let look = Look {
-        colour: a.look.colour.unwrap_or(if local {
-            Colouring::Alpha
-        } else {
-            Colouring::default()
-        }),
+        colour: a.look.colour.unwrap_or(Colouring::default_for(local)),
         opacity: a.look.opacity,
     };
     Ok(Outputs {

@@ -4,7 +4,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Result};
 
-use crownshape::output::{check_target, read_mesh, Colouring};
+use crownshape::appearance::Colouring;
+use crownshape::output::{check_target, read_mesh};
 use crownshape::render::{render, Picture, RenderOptions};
 
 use super::args::RenderArgs;
@@ -35,11 +36,7 @@ pub fn run(a: RenderArgs) -> Result<ExitCode> {
         .collect::<Result<Vec<_>, _>>()?;
     let cloud = a.points.as_ref().map(crownshape::read_points).transpose()?;
     let any_alpha = meshes.iter().any(|m| m.face_alpha.is_some());
-    let colour = a.colour.unwrap_or(if any_alpha {
-        Colouring::Alpha
-    } else {
-        Colouring::default()
-    });
+    let colour = a.colour.unwrap_or(Colouring::default_for(any_alpha));
     if colour == Colouring::Alpha && !any_alpha && !a.quiet {
         eprintln!(
             "crownshape: no mesh carries per-face alphas (the local method's): drawn in one colour"

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::error::WriteError;
-use super::gltf::Look;
+use crate::appearance::Look;
 
 /// A mesh file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -22,28 +22,10 @@ use json::validation::Checked::Valid;
 use json::validation::USize64;
 
 use super::atomic::{check_target, write_atomically_with};
-use super::colour::{finite_range, ramp, srgb_to_linear, Colouring, FaceValues};
 use super::error::WriteError;
 use super::format::MeshFormat;
+use crate::appearance::{finite_range, ramp, srgb_to_linear, Colouring, FaceValues, Look};
 use crate::boundary::Mesh;
-
-/// How a glTF mesh looks: the colour of its faces and its opacity.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Look {
-    /// One colour, or a ramp over the faces' alpha or height (as vertex colours).
-    pub colour: Colouring,
-    /// 1 opaque, down to 0 invisible; below 1 the material blends.
-    pub opacity: f32,
-}
-
-impl Default for Look {
-    fn default() -> Self {
-        Look {
-            colour: Colouring::default(),
-            opacity: 1.0,
-        }
-    }
-}
 
 /// One mesh ready for the buffer: its bytes and what the accessors need.
 struct Encoded {

@@ -12,7 +12,6 @@
 //! allocation per vertex or face.
 
 mod atomic;
-pub(crate) mod colour;
 mod encode;
 mod error;
 mod format;
@@ -26,10 +25,9 @@ pub use atomic::{
     check_target, remove_temp_files_then, same_file, write_atomically, write_atomically_with,
     write_json,
 };
-pub use colour::{Colouring, ColouringParseError};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
-pub use gltf::{gltf_buffer_path, write_gltf, GltfNode, GltfScene, Look};
+pub use gltf::{gltf_buffer_path, write_gltf, GltfNode, GltfScene};
 pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
 pub use read::{decode_mesh, read_mesh, MeshReadError};

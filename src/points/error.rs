@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use super::validate::{MAX_COORDINATE, MIN_COORDINATE};
+use super::range::{MAX_COORDINATE, MIN_COORDINATE};
 use super::Format;
 
 /// The file extensions [`read_points`](super::read_points) understands, for messages.

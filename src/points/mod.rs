@@ -22,6 +22,7 @@ mod error;
 pub mod ids;
 mod las;
 mod ply;
+mod range;
 mod recentre;
 mod spread;
 mod text;
@@ -34,9 +35,9 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 pub use error::{LineProblem, ReadError};
+pub use range::{MAX_COORDINATE, MIN_COORDINATE};
 pub use recentre::{recentre, Recentred};
 pub use spread::{Spread, MIN_SPREAD, MIN_SPREAD_ULPS};
-pub use validate::{MAX_COORDINATE, MIN_COORDINATE};
 
 /// The file formats [`read_points`] reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

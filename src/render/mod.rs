@@ -18,9 +18,8 @@ use std::str::FromStr;
 
 use glam::DVec3;
 
+use crate::appearance::{finite_range, ramp, Colouring, FaceValues};
 use crate::boundary::Mesh;
-use crate::output::colour::{finite_range, ramp, FaceValues};
-use crate::output::Colouring;
 use canvas::{label, Anchor, Font, Image, INK};
 pub use preview::{forest_preview, PreviewTree};
 pub use raster::Camera;

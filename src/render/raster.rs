@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use crate::output::colour::{linear_to_srgb, srgb_to_linear};
+use crate::appearance::{linear_to_srgb, srgb_to_linear};
 
 /// Vertex positions are snapped to 1/256 of a sample.
 const SUBPIXEL_BITS: u32 = 8;

@@ -1,5 +1,7 @@
-//! How a mesh is coloured, shared by the glTF writer and the pictures ([`crate::render`]): one
-//! colour, or a colour ramp over each face's alpha (the local method's) or height.
+//! How a mesh looks, below both of its users, the glTF writer ([`crate::output`]) and the
+//! pictures ([`crate::render`]): its [`Colouring`] (one colour, or a colour ramp over each
+//! face's alpha, the local method's, or its height), the one rule for the colouring nobody
+//! asked for ([`Colouring::default_for`]), and a glTF mesh's [`Look`] (colouring and opacity).
 
 use std::fmt;
 use std::str::FromStr;
@@ -22,13 +24,32 @@ impl Colouring {
     /// The uniform colour unless one is asked for: a foliage green.
     pub const DEFAULT_RGB: [u8; 3] = [96, 168, 72];
 
-    /// What `--colour` means without the flag: the ramp over alpha where the mesh carries
-    /// per-face alphas (the local method), one green otherwise.
-    pub fn default_for(mesh: &Mesh) -> Colouring {
-        if mesh.face_alpha.is_some() {
+    /// The colouring when none is asked for (`--colour` without the flag), the one rule of every
+    /// front end: the ramp over alpha where the meshes carry per-face alphas (the local method's
+    /// crowns), one green otherwise.
+    pub fn default_for(face_alphas: bool) -> Colouring {
+        if face_alphas {
             Colouring::Alpha
         } else {
             Colouring::Uniform(Colouring::DEFAULT_RGB)
+        }
+    }
+}
+
+/// How a glTF mesh looks: the colour of its faces and its opacity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Look {
+    /// One colour, or a ramp over the faces' alpha or height (as vertex colours).
+    pub colour: Colouring,
+    /// 1 opaque, down to 0 invisible; below 1 the material blends.
+    pub opacity: f32,
+}
+
+impl Default for Look {
+    fn default() -> Self {
+        Look {
+            colour: Colouring::default(),
+            opacity: 1.0,
         }
     }
 }
@@ -176,6 +197,14 @@ pub(crate) fn linear_to_srgb(c: f32) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn the_default_colouring_follows_the_face_alphas() {
+        assert_eq!(Colouring::default_for(true), Colouring::Alpha);
+        assert_eq!(Colouring::default_for(false), Colouring::default());
+        assert_eq!(Look::default().colour, Colouring::default_for(false));
+    }
 
     #[test]
     fn parses_names_and_hex_colours() {
@@ -209,7 +238,16 @@ mod tests {
 
     #[test]
     fn face_values_skip_what_has_no_value() {
-        let mut mesh = crate::output::mesh::tests::octahedron();
+        let mut mesh = Mesh {
+            vertices: vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(1.0, 0.0, 0.0),
+                DVec3::new(0.0, 1.0, 0.0),
+                DVec3::new(0.0, 0.0, 1.0),
+            ],
+            faces: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
+            face_alpha: None,
+        };
         mesh.face_alpha = None;
         assert!(FaceValues::of(&mesh, Colouring::Alpha).is_none());
         let heights = FaceValues::of(&mesh, Colouring::Height).expect("heights");
