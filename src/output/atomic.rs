@@ -159,7 +159,7 @@ pub fn write_json<T: serde::Serialize + ?Sized>(
 ///
 /// # Errors
 /// As [`write_atomically`].
-pub fn write_atomically_with(
+pub(crate) fn write_atomically_with(
     path: &Path,
     sync: bool,
     f: impl FnOnce(&mut dyn Write) -> io::Result<()>,

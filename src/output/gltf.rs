@@ -538,6 +538,6 @@ fn write_glb(w: &mut dyn Write, json: &[u8], bin: &[u8]) -> io::Result<()> {
 }
 
 /// The buffer file of a `.gltf` (`.bin` beside it), for callers that clean up.
-pub fn gltf_buffer_path(path: &Path) -> PathBuf {
+fn gltf_buffer_path(path: &Path) -> PathBuf {
     path.with_extension("bin")
 }

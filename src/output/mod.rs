@@ -21,13 +21,10 @@ mod points;
 mod read;
 
 pub use crate::boundary::Mesh;
-pub use atomic::{
-    check_target, remove_temp_files_then, same_file, write_atomically, write_atomically_with,
-    write_json,
-};
+pub use atomic::{check_target, remove_temp_files_then, same_file, write_atomically, write_json};
 pub use error::WriteError;
 pub use format::{MeshFormat, PointFormat, WriteOptions};
-pub use gltf::{gltf_buffer_path, write_gltf, GltfNode, GltfScene};
+pub use gltf::{write_gltf, GltfNode, GltfScene};
 pub use mesh::{encode_mesh, write_mesh};
 pub use points::write_points;
-pub use read::{decode_mesh, read_mesh, MeshReadError};
+pub use read::{read_mesh, MeshReadError};

@@ -112,7 +112,7 @@ impl MeshReadError {
 ///
 /// # Errors
 /// [`MeshReadError::UnsupportedFormat`], [`MeshReadError::Io`], and the decoding errors of
-/// [`decode_mesh`].
+/// its decoder (`decode_mesh`).
 pub fn read_mesh(path: &Path) -> Result<Mesh, MeshReadError> {
     let format = MeshFormat::from_path(path).map_err(|err| match err {
         WriteError::UnsupportedFormat {
@@ -144,7 +144,7 @@ pub fn read_mesh(path: &Path) -> Result<Mesh, MeshReadError> {
 /// is not a well-formed mesh (cut short, a malformed number, a non-finite coordinate or `alpha`,
 /// a face of fewer than three vertices, data beyond what the header declares), and
 /// [`MeshReadError::FaceIndexOutOfRange`].
-pub fn decode_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<Mesh, MeshReadError> {
+fn decode_mesh(bytes: &[u8], format: MeshFormat, name: &Path) -> Result<Mesh, MeshReadError> {
     let mesh = match format {
         MeshFormat::Ply => ply::decode(bytes),
         MeshFormat::Obj => decode_obj(bytes),
