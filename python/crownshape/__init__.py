@@ -63,7 +63,7 @@ def _native(values: Any, dtype: Any, what: str) -> np.ndarray:
     try:
         return np.array(values, dtype=dtype, order="C", copy=True)
     except (TypeError, ValueError) as e:
-        raise InputError(f"{what} must be convertible to {np.dtype(dtype).name}: {e}") from None
+        raise InputError(f"{what} must be numbers ({np.dtype(dtype).name}): {e}") from None
 
 
 def _points(points: Any) -> np.ndarray:
