@@ -179,23 +179,19 @@ fn chosen_backend(name: Option<&str>) -> PyResult<Backend> {
         Ok(backend)
     } else {
         Err(input_error(format!(
-            "backend='{backend}' is not in this build of crownshape (a wheel without CGAL); \
-             use backend='rust', which returns the same tetrahedra, or 'auto' \
-             (crownshape.backends() lists this build's: {})",
-            backend_names().join(", ")
+            "backend='{backend}' is not in this build of crownshape (the pure-Rust wheel, or a \
+             build without the cgal feature); use backend='rust', which returns the same \
+             tetrahedra, or 'auto' (crownshape.backends() lists this build's: {})",
+            backends().join(", ")
         )))
     }
-}
-
-fn backend_names() -> Vec<&'static str> {
-    Backend::available().iter().map(|b| b.as_str()).collect()
 }
 
 /// The triangulation backends this build has, by name: ('cgal', 'rust', 'auto') where CGAL is
 /// built in, ('rust', 'auto') in the pure-Rust wheel.
 #[pyfunction]
 fn backends() -> Vec<&'static str> {
-    backend_names()
+    Backend::available().iter().map(|b| b.as_str()).collect()
 }
 
 /// The keyword options shared by `reconstruct` and `forest`, as the library's parameters, with
@@ -477,7 +473,7 @@ type TreeMesh = (String, Vec<DVec3>, Vec<[u32; 3]>);
 /// meshes kept when `keep_meshes`).
 #[pyfunction]
 #[pyo3(signature = (points, tree_ids, classes = None, *, method = "global", alpha = None,
-    search = "exact", alpha0 = None, backend = Some("auto"), crown_base = None, outliers = false,
+    search = "exact", alpha0 = None, backend = "auto", crown_base = None, outliers = false,
     threads = 0, max_points = None, max_memory = None, attribute = "tree_id", meshes_dir = None,
     mesh_format = "ply", keep_meshes = false))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
@@ -490,7 +486,7 @@ fn forest<'py>(
     alpha: Option<f64>,
     search: &str,
     alpha0: Option<f64>,
-    backend: Option<&str>,
+    backend: &str,
     crown_base: Option<Bound<'_, PyAny>>,
     outliers: bool,
     threads: usize,
@@ -510,7 +506,7 @@ fn forest<'py>(
         alpha,
         search,
         alpha0,
-        backend,
+        Some(backend),
         crown_base.as_ref(),
         outliers,
         threads,
