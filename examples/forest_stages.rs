@@ -58,6 +58,7 @@ fn run(inputs: &[PathBuf]) -> Result<()> {
             classes: tree.classes.clone(),
             format: Format::Text,
             held_bytes: 0,
+            crs: None,
         };
         match reconstruct_cloud(cloud, &params) {
             Ok(crown) => {

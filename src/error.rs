@@ -55,7 +55,7 @@ impl From<SelectionError> for Error {
 /// The point selection ([`crate::Params::selection`]) left fewer than four points.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}the point selection left {} of {} points, too few for a crown ({}); \
-         loosen --classes/--drop-classes, --z-min/--z-max, --outliers or --crown-base",
+         loosen the selection (its classes, height range, outlier removal or crown base)",
         file.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default(),
         report.points_used, report.points_in, describe(report))]
 pub struct SelectionError {

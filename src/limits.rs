@@ -45,10 +45,7 @@ pub struct Limits {
 #[non_exhaustive]
 pub enum ResourceError {
     /// More points than `max_points`.
-    #[error(
-        "{points} points exceed the limit of {limit} points; raise it with --max-points N \
-         (0: no limit)"
-    )]
+    #[error("{points} points exceed the limit of {limit} points")]
     TooManyPoints {
         /// The cloud's points.
         points: u64,
@@ -57,11 +54,10 @@ pub enum ResourceError {
     },
     /// The input file alone is larger than `max_memory`.
     #[error(
-        "the file's {} exceed the memory limit of {} ({}) before any point is read; raise it \
-         with --max-memory SIZE (e.g. 16G; 0: no limit)",
+        "the file's {} exceed the memory limit of {} ({}) before any point is read",
         format_size(*.bytes),
         format_size(*.limit),
-        if *.limit_is_default { "the memory available now" } else { "--max-memory" }
+        if *.limit_is_default { "the memory available now" } else { "the limit given" }
     )]
     FileTooLarge {
         /// The file's size.
@@ -74,11 +70,11 @@ pub enum ResourceError {
     /// The estimated peak memory exceeds `max_memory`.
     #[error(
         "{points} points need an estimated {} at peak ({per_point} bytes per point{}), above the \
-         memory limit of {} ({}); raise it with --max-memory SIZE (e.g. 16G; 0: no limit)",
+         memory limit of {} ({})",
         format_size(*.estimate),
         if *.file_bytes > 0 { format!(" plus the {} file", format_size(*.file_bytes)) } else { String::new() },
         format_size(*.limit),
-        if *.limit_is_default { "the memory available now" } else { "--max-memory" }
+        if *.limit_is_default { "the memory available now" } else { "the limit given" }
     )]
     TooMuchMemory {
         /// The cloud's points.
@@ -292,7 +288,8 @@ mod tests {
                 limit: 1000
             }
         );
-        assert!(err.to_string().contains("--max-points"), "{err}");
+        // The library names no command-line option: each front end names its own.
+        assert!(!err.to_string().contains("--"), "{err}");
         let limits = Limits {
             max_points: None,
             max_memory: Some(1 << 20),
@@ -303,7 +300,7 @@ mod tests {
         let err = limits.check(1049, 0, Backend::Cgal).unwrap_err();
         let msg = err.to_string();
         assert!(
-            msg.contains("1.0 MiB") && msg.contains("--max-memory") && msg.contains("available"),
+            msg.contains("1.0 MiB") && !msg.contains("--") && msg.contains("available"),
             "{msg}"
         );
         // The file's bytes count too.

@@ -609,7 +609,9 @@ fn resource_limits_exit_3_before_triangulating() {
     assert!(o.stdout.is_empty());
     let e = stderr(&o);
     assert!(
-        e.contains("above the memory limit of 10.0 MiB (--max-memory)"),
+        e.contains(
+            "above the memory limit of 10.0 MiB (the limit given); raise it with --max-memory"
+        ),
         "{e}"
     );
     // A limit that fits: the same run succeeds.

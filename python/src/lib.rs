@@ -9,16 +9,15 @@
 use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
 use std::time::Duration;
 
-use crownshape::forest::table::{csv_header, file_stem, Row};
-use crownshape::forest::{from_points, grow, Grown};
+use crownshape::forest::table::csv_header;
+use crownshape::forest::{Collect, Run};
 use crownshape::points::check_points;
 use crownshape::points::ids::IdError;
 use crownshape::{
-    Backend, Cancel, CrownBase, DVec3, Error, Method, MethodOptions, Outliers, Params, Selection,
-    WriteOptions,
+    Backend, Cancel, CrownBase, DVec3, Error, MeshFormat, MethodOptions, Outliers, Params,
+    Selection, WriteOptions,
 };
 use numpy::ndarray::Array2;
 use numpy::{
@@ -466,9 +465,6 @@ fn read_cloud<'py>(
     Ok((points, classes, values, attribute))
 }
 
-/// One tree's mesh, kept for the caller.
-type TreeMesh = (String, Vec<DVec3>, Vec<[u32; 3]>);
-
 /// A crown for every tree: (the CSV's header, one JSON object per row in tree-id order, the
 /// meshes kept when `keep_meshes`).
 #[pyfunction]
@@ -501,7 +497,7 @@ fn forest<'py>(
     Vec<String>,
     Vec<(String, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<u32>>)>,
 )> {
-    let mut params = params(
+    let params = params(
         method,
         alpha,
         search,
@@ -512,83 +508,59 @@ fn forest<'py>(
         threads,
         (max_points, max_memory),
     )?;
-    // As the forest command: no report, and no global comparison.
-    params.report = false;
-    if let Method::Local { compare_global, .. } = &mut params.method {
-        *compare_global = false;
-    }
-    if !["ply", "obj", "off"].contains(&mesh_format) {
-        return Err(input_error(format!(
-            "mesh_format must be 'ply', 'obj' or 'off', not {mesh_format:?}"
-        )));
-    }
-    let header = csv_header(match params.method {
-        Method::Local { .. } => "alpha0",
-        Method::Global { .. } => "alpha",
-    });
+    let format = match mesh_format {
+        "ply" => MeshFormat::Ply,
+        "obj" => MeshFormat::Obj,
+        "off" => MeshFormat::Off,
+        _ => {
+            return Err(input_error(format!(
+                "mesh_format must be 'ply', 'obj' or 'off', not {mesh_format:?}"
+            )))
+        }
+    };
+    let run = Run::new(&params);
+    let header = csv_header(run.alpha_column());
     let xyz = as_points(&points)?;
     let ids = borrowed("tree_ids", &tree_ids)?;
     let classes = match &classes {
         Some(c) => Some(borrowed("classes", c)?),
         None => None,
     };
-    if let Some(dir) = &meshes_dir {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| PyOSError::new_err(format!("cannot create {}: {e}", dir.display())))?;
-    }
-    let kept: Mutex<Vec<TreeMesh>> = Mutex::new(Vec::new());
-    let work = || -> Result<Vec<Row>, PyErr> {
+    let sink = Collect::new(meshes_dir.as_deref(), format.extension(), keep_meshes).map_err(|e| {
+        let dir = meshes_dir.as_deref().unwrap_or(Path::new("")).display();
+        PyOSError::new_err(format!("cannot create {dir}: {e}"))
+    })?;
+    let work = || -> Result<(), PyErr> {
         check_points(Path::new("points"), xyz, false).map_err(|e| to_py(Error::Read(e)))?;
-        let forest =
-            from_points(xyz, ids, classes, attribute).map_err(|e| input_error(e.to_string()))?;
-        let one = |grown: Grown| {
-            let mut row = Row::of(&grown);
-            if let Ok(crown) = &grown.crown {
-                if let Some(dir) = &meshes_dir {
-                    let path = dir.join(format!("{}.{mesh_format}", file_stem(&grown.id)));
-                    let options = WriteOptions {
-                        no_sync: true,
-                        ..WriteOptions::default()
-                    };
-                    if let Err(e) = crown.write_with(&path, &options) {
-                        row.status = "failed".into();
-                        row.reason = e.to_string();
-                    }
-                }
-                if keep_meshes {
-                    let mesh = crown.mesh();
-                    if let Ok(mut k) = kept.lock() {
-                        k.push((
-                            grown.id.label.clone(),
-                            mesh.vertices.clone(),
-                            mesh.faces.clone(),
-                        ));
-                    }
-                }
-            }
-            row
-        };
-        let rows = if threads == 0 {
-            grow(forest, &params, one)
+        let catalogue = run
+            .points(xyz, ids, classes, attribute)
+            .map_err(|e| input_error(e.to_string()))?;
+        let grown = if threads == 0 {
+            run.grow(catalogue, &sink)
         } else {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .map_err(|e| PyRuntimeError::new_err(format!("no thread pool: {e}")))?;
-            pool.install(|| grow(forest, &params, one))
+            pool.install(|| run.grow(catalogue, &sink))
         };
-        Ok(rows)
+        grown.map(|_| ()).map_err(|e| input_error(e.to_string()))
     };
-    let rows = interruptible(py, &params.cancel, work)??;
+    interruptible(py, &run.params().cancel, work)??;
+    let (rows, meshes) = sink.finish();
     let rows = rows
         .iter()
         .map(|r| serde_json::Value::Object(r.properties()).to_string())
         .collect();
-    let mut kept = kept.into_inner().unwrap_or_default();
-    kept.sort_by(|a, b| a.0.cmp(&b.0));
-    let meshes = kept
+    let meshes = meshes
         .into_iter()
-        .map(|(id, v, f)| (id, vertices_array(py, &v), faces_array(py, &f)))
+        .map(|(id, m)| {
+            (
+                id,
+                vertices_array(py, &m.vertices),
+                faces_array(py, &m.faces),
+            )
+        })
         .collect();
     Ok((header, rows, meshes))
 }

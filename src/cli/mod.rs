@@ -59,7 +59,10 @@ pub fn main() -> ExitCode {
             if is_broken_pipe(&err) {
                 return exit::code(exit::SUCCESS);
             }
-            eprintln!("crownshape: error: {err:#}");
+            match hint_for(&err) {
+                Some(hint) => eprintln!("crownshape: error: {err:#}; {hint}"),
+                None => eprintln!("crownshape: error: {err:#}"),
+            }
             exit::code(exit_code_for(&err))
         }
     }
@@ -79,6 +82,54 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
     }
 }
+
+/// The option that mends an error, in the command line's words (the library's messages name
+/// none, as a Python or R caller has other names for them).
+pub fn hint_for(err: &anyhow::Error) -> Option<&'static str> {
+    use crownshape::forest::ForestError;
+    use crownshape::points::ids::IdError;
+    let resource = |r: &ResourceError| match r {
+        ResourceError::TooManyPoints { .. } => "raise it with --max-points N (0: no limit)",
+        _ => "raise it with --max-memory SIZE (e.g. 16G; 0: no limit)",
+    };
+    let ids = |i: &IdError| match i {
+        IdError::NoAttribute { .. } => Some("name the attribute with --tree-id"),
+        _ => None,
+    };
+    for cause in err.chain() {
+        if let Some(e) = cause.downcast_ref::<crownshape::Error>() {
+            match e {
+                crownshape::Error::Limit(r) => return Some(resource(r)),
+                crownshape::Error::Selection(_) => return Some(SELECTION_HINT),
+                _ => {}
+            }
+        }
+        if let Some(r) = cause.downcast_ref::<ResourceError>() {
+            return Some(resource(r));
+        }
+        if cause.is::<crownshape::SelectionError>() {
+            return Some(SELECTION_HINT);
+        }
+        if let Some(i) = cause.downcast_ref::<IdError>() {
+            return ids(i);
+        }
+        if let Some(f) = cause.downcast_ref::<ForestError>() {
+            return match f {
+                ForestError::Ids(i) => ids(i),
+                ForestError::Mixed { .. } => Some("or name the attribute with --tree-id"),
+                ForestError::TreeOverBudget { .. } | ForestError::HeldOverBudget { .. } => {
+                    Some("the budget is --max-memory SIZE (e.g. 16G; 0: no limit)")
+                }
+                _ => None,
+            };
+        }
+    }
+    None
+}
+
+/// What loosens a selection that left too few points.
+const SELECTION_HINT: &str =
+    "loosen --classes/--drop-classes, --z-min/--z-max, --outliers or --crown-base";
 
 /// The documented exit code for an error chain.
 pub fn exit_code_for(err: &anyhow::Error) -> u8 {
@@ -102,8 +153,17 @@ pub fn exit_code_for(err: &anyhow::Error) -> u8 {
             || cause.is::<PlotError>()
             || cause.is::<crownshape::output::MeshReadError>()
             || cause.is::<UsageError>()
-            || cause.is::<crownshape::forest::ForestError>()
         {
+            return exit::BAD_INPUT;
+        }
+        if let Some(f) = cause.downcast_ref::<crownshape::forest::ForestError>() {
+            use crownshape::forest::ForestError;
+            if matches!(
+                f,
+                ForestError::TreeOverBudget { .. } | ForestError::HeldOverBudget { .. }
+            ) {
+                return exit::INTERNAL;
+            }
             return exit::BAD_INPUT;
         }
         if let Some(t) = cause.downcast_ref::<TriangulationError>() {

@@ -4,7 +4,15 @@
 //! failure its own, and [`table`] writes the rows, the map layer and the meshes.
 #![warn(missing_docs)]
 
+pub mod catalogue;
+pub mod folder;
+pub mod run;
 pub mod table;
+
+pub use catalogue::{Budget, Catalogue, Streamed};
+pub use folder::{Folder, FolderError, Reuse, Summary};
+pub use run::{Collect, Grew, Run, Sink};
+pub use table::{Row, Status};
 
 use std::cmp::Ordering;
 use std::collections::btree_map::Entry;
@@ -17,6 +25,7 @@ use rayon::prelude::*;
 
 use crate::crown::{reconstruct_cloud, Crown};
 use crate::error::Error;
+use crate::limits::format_size;
 use crate::params::Params;
 use crate::points::ids::{is_no_tree, IdError, TreeIds};
 use crate::points::{read_points_and_ids, Cloud, Format, ReadError};
@@ -98,7 +107,7 @@ pub enum ForestError {
     #[error(transparent)]
     Ids(#[from] IdError),
     /// Some inputs have tree ids and others not.
-    #[error("{}: no tree id attribute, while {} has '{attribute}': give every plot its ids, or name the attribute with --tree-id", .path.display(), .other.display())]
+    #[error("{}: no tree id attribute, while {} has '{attribute}': give every plot its ids, or name the attribute", .path.display(), .other.display())]
     Mixed {
         /// The input without ids.
         path: PathBuf,
@@ -116,6 +125,32 @@ pub enum ForestError {
         what: &'static str,
         /// How many of those.
         count: usize,
+    },
+    /// The largest tree alone needs more memory than the run's budget.
+    #[error("tree {tree} has {points} points, which need an estimated {} to pool and grow, above the memory budget of {} ({})", format_size(*.needs), format_size(*.budget), if *.is_default { "the memory available now" } else { "the budget given" })]
+    TreeOverBudget {
+        /// The tree's id.
+        tree: String,
+        /// Its points.
+        points: usize,
+        /// The estimate, in bytes.
+        needs: u64,
+        /// The budget, in bytes.
+        budget: u64,
+        /// Whether the budget is the machine's default.
+        is_default: bool,
+    },
+    /// Trees waiting for later inputs would hold more than the budget with the next inputs read.
+    #[error("{trees} trees that continue in later inputs hold {points} points, which with the inputs from {} would pass the memory budget of {}: give each tree's points in fewer, nearer inputs, or a larger budget", .next.display(), format_size(*.budget))]
+    HeldOverBudget {
+        /// The trees waiting.
+        trees: usize,
+        /// Their points.
+        points: usize,
+        /// The next input to read.
+        next: PathBuf,
+        /// The budget, in bytes.
+        budget: u64,
     },
     /// Two per-tree files have the same stem.
     #[error("{} and {}: two per-tree files with the same name give the tree id '{id}' twice", .first.display(), .second.display())]
@@ -147,6 +182,7 @@ pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, Fores
         .par_iter()
         .map(|path| read_points_and_ids(path, tree_id))
         .collect();
+    let several = inputs.len() > 1;
     let mut clouds = Vec::with_capacity(inputs.len());
     let mut read_ids = Vec::with_capacity(inputs.len());
     for r in read {
@@ -156,50 +192,70 @@ pub fn gather(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Forest, Fores
     }
     let mut ids: Vec<Option<TreeIds>> = Vec::with_capacity(inputs.len());
     for ((path, cloud), read) in inputs.iter().zip(&clouds).zip(read_ids) {
-        match read {
-            Ok(t) if t.values.len() == cloud.points.len() => ids.push(Some(t)),
-            Ok(t) => {
-                return Err(ReadError::LasCountMismatch {
-                    path: path.clone(),
-                    declared: cloud.points.len() as u64,
-                    found: t.values.len() as u64,
-                }
-                .into())
-            }
-            Err(IdError::NoAttribute { .. }) if tree_id.is_none() && inputs.len() > 1 => {
-                ids.push(None)
-            }
-            Err(e) => return Err(e.into()),
-        }
+        ids.push(input_ids(path, cloud.points.len(), read, tree_id, several)?);
     }
-    let crs = clouds.iter().find_map(|c| crs_of(&c.source, c.format));
+    let attributes: Vec<Option<&str>> = ids
+        .iter()
+        .map(|t| t.as_ref().map(|t| t.attribute.as_str()))
+        .collect();
+    let attribute = ids_attribute(inputs, &attributes)?;
+    let crs = clouds.iter().find_map(|c| c.crs.clone());
     let points = clouds.iter().map(|c| c.points.len()).sum();
-    let with_ids = ids.iter().position(Option::is_some);
-    let without = ids.iter().position(Option::is_none);
-    let mut forest = match (with_ids, without) {
-        (Some(w), Some(n)) => {
-            return Err(ForestError::Mixed {
-                path: inputs[n].clone(),
-                other: inputs[w].clone(),
-                attribute: ids[w]
-                    .as_ref()
-                    .map(|t| t.attribute.clone())
-                    .unwrap_or_default(),
-            })
-        }
-        (None, _) => per_file(inputs, clouds)?,
-        (Some(w), None) => {
-            let attribute = ids[w]
-                .as_ref()
-                .map(|t| t.attribute.clone())
-                .unwrap_or_default();
-            pooled(clouds, ids.into_iter().flatten().collect(), attribute)
-        }
+    let mut forest = match attribute {
+        None => per_file(inputs, clouds)?,
+        Some(attribute) => pooled(clouds, ids.into_iter().flatten().collect(), attribute),
     };
     forest.crs = crs;
     forest.points = points;
     forest.trees.par_iter_mut().for_each(canonical_order);
     Ok(forest)
+}
+
+/// An input's ids as read beside its `points` points: `None` when it has no id attribute and
+/// may be one tree of one file per tree (no attribute named and `several` inputs).
+///
+/// # Errors
+/// A count that is not the points', or an attribute missing where one is needed.
+pub(crate) fn input_ids(
+    path: &Path,
+    points: usize,
+    read: Result<TreeIds, IdError>,
+    tree_id: Option<&str>,
+    several: bool,
+) -> Result<Option<TreeIds>, ForestError> {
+    match read {
+        Ok(t) if t.values.len() == points => Ok(Some(t)),
+        Ok(t) => Err(ReadError::LasCountMismatch {
+            path: path.to_path_buf(),
+            declared: points as u64,
+            found: t.values.len() as u64,
+        }
+        .into()),
+        Err(IdError::NoAttribute { .. }) if tree_id.is_none() && several => Ok(None),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Where the trees' ids come from, given each input's attribute (`None`: it has none): the
+/// attribute of the first input with one, or `None` for one file per tree.
+///
+/// # Errors
+/// [`ForestError::Mixed`] when some inputs have ids and others not.
+pub(crate) fn ids_attribute(
+    inputs: &[PathBuf],
+    attributes: &[Option<&str>],
+) -> Result<Option<String>, ForestError> {
+    let with_ids = attributes.iter().position(Option::is_some);
+    let without = attributes.iter().position(Option::is_none);
+    match (with_ids, without) {
+        (Some(w), Some(n)) => Err(ForestError::Mixed {
+            path: inputs[n].clone(),
+            other: inputs[w].clone(),
+            attribute: attributes[w].unwrap_or_default().to_string(),
+        }),
+        (None, _) => Ok(None),
+        (Some(w), None) => Ok(attributes[w].map(str::to_string)),
+    }
 }
 
 /// The trees of points already in memory (a notebook's arrays): point `i` belongs to the tree
@@ -232,6 +288,7 @@ pub fn from_points(
         classes: classes.map(<[u8]>::to_vec),
         format: Format::Text,
         held_bytes: 0,
+        crs: None,
     };
     let values = ids
         .iter()
@@ -378,51 +435,6 @@ fn canonical_order(tree: &mut Tree) {
     }
 }
 
-/// The EPSG code a LAS file's GeoTIFF keys or WKT name, as `EPSG:N`.
-fn crs_of(path: &Path, format: Format) -> Option<String> {
-    if !matches!(format, Format::Las | Format::Laz) {
-        return None;
-    }
-    let reader = las::Reader::from_path(path).ok()?;
-    let header = reader.header();
-    for vlr in header.all_vlrs() {
-        let user = vlr.user_id.trim_end_matches('\0');
-        if user != "LASF_Projection" {
-            continue;
-        }
-        if vlr.record_id == 34735 {
-            // GeoKeyDirectory: a header of 4 u16, then entries of 4 u16 (key, location, count,
-            // value); 3072 is ProjectedCSTypeGeoKey, 2048 GeographicTypeGeoKey.
-            let words: Vec<u16> = vlr
-                .data
-                .chunks_exact(2)
-                .map(|b| u16::from_le_bytes([b[0], b[1]]))
-                .collect();
-            for key in [3072, 2048] {
-                let found = words
-                    .get(4..)
-                    .unwrap_or(&[])
-                    .chunks_exact(4)
-                    .find(|e| e[0] == key && e[1] == 0 && e[3] != 0 && e[3] != 32767);
-                if let Some(e) = found {
-                    return Some(format!("EPSG:{}", e[3]));
-                }
-            }
-        }
-        if vlr.record_id == 2112 {
-            let wkt = String::from_utf8_lossy(&vlr.data);
-            // The last AUTHORITY["EPSG","N"] is the whole system's.
-            let at = wkt.rfind("AUTHORITY[\"EPSG\",\"")?;
-            let rest = &wkt[at + 18..];
-            let code: String = rest.chars().take_while(char::is_ascii_digit).collect();
-            if !code.is_empty() {
-                return Some(format!("EPSG:{code}"));
-            }
-        }
-    }
-    None
-}
-
 /// One tree's outcome.
 #[derive(Debug)]
 pub struct Grown {
@@ -458,6 +470,7 @@ where
             classes: tree.classes,
             format: Format::Text,
             held_bytes: 0,
+            crs: None,
         };
         let n = cloud.points.len();
         let p = Params {

@@ -3,23 +3,36 @@
 #![warn(missing_docs)]
 
 use std::borrow::Cow;
+use std::io::{self, Write};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::{Grown, TreeId};
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, COLUMNS as METRICS};
 use crate::output::{write_atomically, WriteError};
 
-/// One tree's row: its id, status, point counts, metrics and crown.
+/// Whether a tree has a crown.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    /// It has one.
+    Ok,
+    /// It has none (the library's error, or a write of its outputs that failed).
+    Failed {
+        /// Why, in the library's words.
+        reason: String,
+    },
+}
+
+/// One tree's row: its id, status, point counts, metrics and crown. Written (and read back by
+/// `--resume`) as `{"tree_id", "status": "ok"|"failed", "reason", ...}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "Record", from = "Record")]
 pub struct Row {
     /// The tree's id.
     pub tree_id: String,
-    /// `ok` or `failed`.
-    pub status: String,
-    /// Why the tree failed (empty when it did not).
-    pub reason: String,
+    /// Whether it has a crown, and why not.
+    pub status: Status,
     /// The tree's points.
     pub points: usize,
     /// The points its crown was made of.
@@ -37,27 +50,121 @@ pub struct Row {
     /// Seconds for this tree.
     pub seconds: f64,
     /// The crown projection's polygons, in the input's coordinates (for the map layer).
-    #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub projection: Vec<Vec<Vec<[f64; 2]>>>,
 }
 
-/// The CSV's metric columns, in order (the report's `metrics` names; the centroid as three).
-pub const METRIC_COLUMNS: [&str; 14] = [
-    "tree_height",
-    "crown_base_height",
-    "crown_length",
-    "crown_ratio",
-    "crown_volume",
-    "crown_area",
-    "projected_area",
-    "diameter_max",
-    "diameter_mean",
-    "hull_volume",
-    "hull_projected_area",
-    "centroid_x",
-    "centroid_y",
-    "centroid_z",
+/// A row as it is written: the status as its word and the reason as its own field.
+#[derive(Serialize, Deserialize)]
+struct Record {
+    tree_id: String,
+    status: String,
+    reason: String,
+    points: usize,
+    points_used: usize,
+    metrics: Option<Metrics>,
+    alpha: Option<f64>,
+    faces: Option<usize>,
+    genus: Option<i64>,
+    components: Option<usize>,
+    seconds: f64,
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    projection: Vec<Vec<Vec<[f64; 2]>>>,
+}
+
+impl From<Row> for Record {
+    fn from(r: Row) -> Record {
+        let (status, reason) = match r.status {
+            Status::Ok => ("ok".to_string(), String::new()),
+            Status::Failed { reason } => ("failed".to_string(), reason),
+        };
+        Record {
+            tree_id: r.tree_id,
+            status,
+            reason,
+            points: r.points,
+            points_used: r.points_used,
+            metrics: r.metrics,
+            alpha: r.alpha,
+            faces: r.faces,
+            genus: r.genus,
+            components: r.components,
+            seconds: r.seconds,
+            projection: r.projection,
+        }
+    }
+}
+
+impl From<Record> for Row {
+    fn from(r: Record) -> Row {
+        Row {
+            tree_id: r.tree_id,
+            status: if r.status == "ok" {
+                Status::Ok
+            } else {
+                Status::Failed { reason: r.reason }
+            },
+            points: r.points,
+            points_used: r.points_used,
+            metrics: r.metrics,
+            alpha: r.alpha,
+            faces: r.faces,
+            genus: r.genus,
+            components: r.components,
+            seconds: r.seconds,
+            projection: r.projection,
+        }
+    }
+}
+
+/// One field of a row, as the tables write it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Field<'a> {
+    /// Text (quoted in the CSV where it must be).
+    Text(&'a str),
+    /// A count.
+    Count(u64),
+    /// A signed integer.
+    Signed(i64),
+    /// A number, at full precision (the shortest text that reads back to the same `f64`).
+    Number(f64),
+    /// What a failed tree lacks: an empty CSV field, a JSON null.
+    Empty,
+}
+
+/// A column of the forest's tables: its name and the field of a row it names.
+pub type Column = (&'static str, fn(&Row) -> Field<'_>);
+
+/// The columns before the metrics.
+const HEAD: [Column; 5] = [
+    ("tree_id", |r| Field::Text(&r.tree_id)),
+    ("status", |r| Field::Text(r.status_word())),
+    ("reason", |r| Field::Text(r.reason())),
+    ("points", |r| Field::Count(r.points as u64)),
+    ("points_used", |r| Field::Count(r.points_used as u64)),
 ];
+
+/// The columns after the metrics; the first is renamed `alpha0` for the local method.
+const TAIL: [Column; 5] = [
+    ("alpha", |r| r.alpha.map_or(Field::Empty, Field::Number)),
+    ("faces", |r| {
+        r.faces.map_or(Field::Empty, |f| Field::Count(f as u64))
+    }),
+    ("genus", |r| r.genus.map_or(Field::Empty, Field::Signed)),
+    ("components", |r| {
+        r.components
+            .map_or(Field::Empty, |c| Field::Count(c as u64))
+    }),
+    ("seconds", |r| Field::Number(r.seconds)),
+];
+
+/// The tables' column names, in order, with the alpha column named `alpha_column`.
+pub fn column_names(alpha_column: &str) -> Vec<&str> {
+    let mut names: Vec<&str> = HEAD.iter().map(|(n, _)| *n).collect();
+    names.extend(METRICS.iter().map(|(n, _)| *n));
+    names.push(alpha_column);
+    names.extend(TAIL[1..].iter().map(|(n, _)| *n));
+    names
+}
 
 impl Row {
     /// The row of a grown tree.
@@ -66,8 +173,7 @@ impl Row {
         match &grown.crown {
             Ok(c) => Row {
                 tree_id: id,
-                status: "ok".to_string(),
-                reason: String::new(),
+                status: Status::Ok,
                 points: grown.points,
                 points_used: c.selection().points_used,
                 metrics: c.metrics().copied(),
@@ -86,8 +192,7 @@ impl Row {
     fn failed(tree_id: String, reason: String, points: usize, seconds: f64) -> Row {
         Row {
             tree_id,
-            status: "failed".to_string(),
-            reason,
+            status: Status::Failed { reason },
             points,
             points_used: 0,
             metrics: None,
@@ -100,71 +205,83 @@ impl Row {
         }
     }
 
-    /// The row as the CSV's columns, for the map layer's properties (numbers as numbers, empty
-    /// fields as null).
-    pub fn properties(&self) -> geojson::JsonObject {
-        let mut header = vec!["tree_id", "status", "reason", "points", "points_used"];
-        header.extend(METRIC_COLUMNS);
-        header.extend(["alpha", "faces", "genus", "components", "seconds"]);
-        let num =
-            |v: f64| serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, Into::into);
-        let mut values: Vec<serde_json::Value> = vec![
-            self.tree_id.clone().into(),
-            self.status.clone().into(),
-            self.reason.clone().into(),
-            self.points.into(),
-            self.points_used.into(),
-        ];
-        match &self.metrics {
-            Some(m) => values.extend(m.columns().map(num)),
-            None => values.extend(METRIC_COLUMNS.map(|_| serde_json::Value::Null)),
-        }
-        values.extend([
-            self.alpha.map_or(serde_json::Value::Null, num),
-            self.faces.map_or(serde_json::Value::Null, Into::into),
-            self.genus.map_or(serde_json::Value::Null, Into::into),
-            self.components.map_or(serde_json::Value::Null, Into::into),
-            num(self.seconds),
-        ]);
-        header.into_iter().map(String::from).zip(values).collect()
+    /// The tree had a crown but its outputs could not be written: a failed row (its crown's
+    /// numbers stay, for the log; the totals and the map layer count only crowns).
+    pub fn fail(&mut self, reason: String) {
+        self.status = Status::Failed { reason };
     }
 
     /// Whether the tree has a crown.
     pub fn is_ok(&self) -> bool {
-        self.status == "ok"
+        self.status == Status::Ok
+    }
+
+    /// `ok` or `failed`.
+    pub fn status_word(&self) -> &'static str {
+        match self.status {
+            Status::Ok => "ok",
+            Status::Failed { .. } => "failed",
+        }
+    }
+
+    /// Why the tree failed; empty when it did not.
+    pub fn reason(&self) -> &str {
+        match &self.status {
+            Status::Ok => "",
+            Status::Failed { reason } => reason,
+        }
+    }
+
+    /// The row's fields in the order of [`column_names`].
+    pub fn fields(&self) -> impl Iterator<Item = Field<'_>> {
+        let metrics = METRICS.iter().map(move |(_, value)| match &self.metrics {
+            Some(m) => Field::Number(value(m)),
+            None => Field::Empty,
+        });
+        HEAD.iter()
+            .map(move |(_, f)| f(self))
+            .chain(metrics)
+            .chain(TAIL.iter().map(move |(_, f)| f(self)))
+    }
+
+    /// The row as the CSV's columns, for the map layer's properties (numbers as numbers, empty
+    /// fields as null).
+    pub fn properties(&self) -> geojson::JsonObject {
+        let value = |f: Field<'_>| -> serde_json::Value {
+            match f {
+                Field::Text(t) => t.into(),
+                Field::Count(c) => c.into(),
+                Field::Signed(s) => s.into(),
+                Field::Number(v) => {
+                    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, Into::into)
+                }
+                Field::Empty => serde_json::Value::Null,
+            }
+        };
+        column_names("alpha")
+            .into_iter()
+            .map(String::from)
+            .zip(self.fields().map(value))
+            .collect()
     }
 
     /// The row as one CSV line (no line end) appended to `line`, in the header's order: numbers
-    /// at full precision (the shortest text that reads back to the same `f64`), empty fields
-    /// for what a failed tree lacks.
+    /// at full precision, empty fields for what a failed tree lacks.
     fn push_csv(&self, line: &mut String) {
         use std::fmt::Write as _;
-        // Writing into a String cannot fail.
-        let field = |line: &mut String, v: &dyn std::fmt::Display| {
-            let _ = write!(line, ",{v}");
-        };
-        line.push_str(&csv_quote(&self.tree_id));
-        field(line, &self.status);
-        field(line, &csv_quote(&self.reason));
-        field(line, &self.points);
-        field(line, &self.points_used);
-        match &self.metrics {
-            Some(m) => m.columns().iter().for_each(|v| field(line, v)),
-            None => METRIC_COLUMNS.iter().for_each(|_| line.push(',')),
+        for (k, field) in self.fields().enumerate() {
+            if k > 0 {
+                line.push(',');
+            }
+            // Writing into a String cannot fail.
+            let _ = match field {
+                Field::Text(t) => write!(line, "{}", csv_quote(t)),
+                Field::Count(c) => write!(line, "{c}"),
+                Field::Signed(s) => write!(line, "{s}"),
+                Field::Number(v) => write!(line, "{v}"),
+                Field::Empty => Ok(()),
+            };
         }
-        field(line, or_empty(&self.alpha));
-        field(line, or_empty(&self.faces));
-        field(line, or_empty(&self.genus));
-        field(line, or_empty(&self.components));
-        field(line, &self.seconds);
-    }
-}
-
-/// An optional value as a CSV field: empty when there is none.
-fn or_empty<T: std::fmt::Display>(v: &Option<T>) -> &dyn std::fmt::Display {
-    match v {
-        Some(v) => v,
-        None => &"",
     }
 }
 
@@ -180,10 +297,7 @@ fn csv_quote(s: &str) -> Cow<'_, str> {
 
 /// The CSV's header line.
 pub fn csv_header(alpha_column: &str) -> String {
-    let mut h = vec!["tree_id", "status", "reason", "points", "points_used"];
-    h.extend(METRIC_COLUMNS);
-    h.extend([alpha_column, "faces", "genus", "components", "seconds"]);
-    h.join(",")
+    column_names(alpha_column).join(",")
 }
 
 /// Write `rows` (sorted by tree id) as CSV to `path`; the alpha column is named `alpha_column`
@@ -192,13 +306,34 @@ pub fn csv_header(alpha_column: &str) -> String {
 /// # Errors
 /// Those of [`write_atomically`].
 pub fn write_csv(path: &Path, rows: &[Row], alpha_column: &str) -> Result<(), WriteError> {
-    let mut text = csv_header(alpha_column);
-    text.push('\n');
-    for row in rows {
-        row.push_csv(&mut text);
-        text.push('\n');
+    write_atomically(path, |w| {
+        let mut csv = CsvWriter::new(w, alpha_column)?;
+        rows.iter().try_for_each(|r| csv.row(r))
+    })
+}
+
+/// Writes the CSV a row at a time.
+pub(crate) struct CsvWriter<'w> {
+    out: &'w mut dyn Write,
+    line: String,
+}
+
+impl<'w> CsvWriter<'w> {
+    /// Writes the header.
+    pub(crate) fn new(out: &'w mut dyn Write, alpha_column: &str) -> io::Result<CsvWriter<'w>> {
+        let mut line = csv_header(alpha_column);
+        line.push('\n');
+        out.write_all(line.as_bytes())?;
+        Ok(CsvWriter { out, line })
     }
-    write_atomically(path, |w| w.write_all(text.as_bytes()))
+
+    /// Writes one row's line.
+    pub(crate) fn row(&mut self, row: &Row) -> io::Result<()> {
+        self.line.clear();
+        row.push_csv(&mut self.line);
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
 }
 
 /// Write the map layer: a GeoJSON FeatureCollection, one Feature per tree with a crown (its
@@ -208,38 +343,75 @@ pub fn write_csv(path: &Path, rows: &[Row], alpha_column: &str) -> Result<(), Wr
 /// # Errors
 /// Those of [`write_atomically`].
 pub fn write_geojson(path: &Path, rows: &[Row], crs: Option<&str>) -> Result<(), WriteError> {
-    let features = rows
-        .iter()
-        .filter(|r| r.is_ok() && !r.projection.is_empty())
-        .map(|r| {
-            let properties = r.properties();
-            geojson::Feature {
-                bbox: None,
-                geometry: Some(geojson::Geometry::new_multi_polygon(r.projection.clone())),
-                id: Some(geojson::feature::Id::String(r.tree_id.clone())),
-                properties: Some(properties),
-                foreign_members: None,
-            }
-        })
-        .collect();
-    let foreign_members = crs.map(|c| {
-        let mut m = geojson::JsonObject::new();
-        m.insert(
-            "crs".into(),
-            serde_json::json!({ "type": "name", "properties": { "name": format!("urn:ogc:def:crs:{}", c.replace(':', "::")) } }),
-        );
-        m
-    });
-    let collection = geojson::FeatureCollection {
-        bbox: None,
-        features,
-        foreign_members,
-    };
-    let text = collection.to_string();
     write_atomically(path, |w| {
-        w.write_all(text.as_bytes())?;
-        w.write_all(b"\n")
+        let mut layer = GeojsonWriter::new(w, crs)?;
+        rows.iter().try_for_each(|r| layer.row(r))?;
+        layer.finish()
     })
+}
+
+/// Writes the map layer a feature at a time: the collection's text with no features, cut where
+/// its features go, around the features' texts.
+pub(crate) struct GeojsonWriter<'w> {
+    out: &'w mut dyn Write,
+    after: String,
+    first: bool,
+}
+
+impl<'w> GeojsonWriter<'w> {
+    /// Writes the collection's text up to its first feature.
+    pub(crate) fn new(out: &'w mut dyn Write, crs: Option<&str>) -> io::Result<GeojsonWriter<'w>> {
+        let foreign_members = crs.map(|c| {
+            let mut m = geojson::JsonObject::new();
+            m.insert(
+                "crs".into(),
+                serde_json::json!({ "type": "name", "properties": { "name": format!("urn:ogc:def:crs:{}", c.replace(':', "::")) } }),
+            );
+            m
+        });
+        let empty = geojson::FeatureCollection {
+            bbox: None,
+            features: Vec::new(),
+            foreign_members,
+        }
+        .to_string();
+        const FEATURES: &str = "\"features\":[";
+        let at = empty
+            .find(FEATURES)
+            .map(|k| k + FEATURES.len())
+            .ok_or_else(|| io::Error::other("a feature collection's text without features"))?;
+        out.write_all(&empty.as_bytes()[..at])?;
+        Ok(GeojsonWriter {
+            out,
+            after: empty[at..].to_string(),
+            first: true,
+        })
+    }
+
+    /// Writes the row's feature, when the tree has a crown.
+    pub(crate) fn row(&mut self, r: &Row) -> io::Result<()> {
+        if !r.is_ok() || r.projection.is_empty() {
+            return Ok(());
+        }
+        let feature = geojson::Feature {
+            bbox: None,
+            geometry: Some(geojson::Geometry::new_multi_polygon(r.projection.clone())),
+            id: Some(geojson::feature::Id::String(r.tree_id.clone())),
+            properties: Some(r.properties()),
+            foreign_members: None,
+        };
+        if !self.first {
+            self.out.write_all(b",")?;
+        }
+        self.first = false;
+        serde_json::to_writer(&mut *self.out, &feature).map_err(io::Error::other)
+    }
+
+    /// Writes the rest of the collection.
+    pub(crate) fn finish(self) -> io::Result<()> {
+        self.out.write_all(self.after.as_bytes())?;
+        self.out.write_all(b"\n")
+    }
 }
 
 /// A file name for a tree's outputs: its id with path separators and other awkward characters
@@ -301,8 +473,7 @@ mod tests {
         };
         let ok = Row {
             tree_id: "7".to_string(),
-            status: "ok".to_string(),
-            reason: String::new(),
+            status: Status::Ok,
             metrics: Some(metrics),
             alpha: Some(4.428271425779276),
             faces: Some(88),

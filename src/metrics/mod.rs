@@ -41,25 +41,33 @@ pub struct Metrics {
     pub centroid: [f64; 3],
 }
 
+/// A metric column: its name and the value it names.
+pub type MetricColumn = (&'static str, fn(&Metrics) -> f64);
+
+/// The metrics as a table's columns, in order: each column's name (the report's `metrics`
+/// names, the centroid as three) and the value it names. The forest's tables and the front ends'
+/// data frames take their metric columns from this one list.
+pub const COLUMNS: [MetricColumn; 14] = [
+    ("tree_height", |m| m.tree_height),
+    ("crown_base_height", |m| m.crown_base_height),
+    ("crown_length", |m| m.crown_length),
+    ("crown_ratio", |m| m.crown_ratio),
+    ("crown_volume", |m| m.crown_volume),
+    ("crown_area", |m| m.crown_area),
+    ("projected_area", |m| m.projected_area),
+    ("diameter_max", |m| m.diameter_max),
+    ("diameter_mean", |m| m.diameter_mean),
+    ("hull_volume", |m| m.hull_volume),
+    ("hull_projected_area", |m| m.hull_projected_area),
+    ("centroid_x", |m| m.centroid[0]),
+    ("centroid_y", |m| m.centroid[1]),
+    ("centroid_z", |m| m.centroid[2]),
+];
+
 impl Metrics {
-    /// The values in the order of a table's columns: the fields above, the centroid as three.
+    /// The values in the order of [`COLUMNS`].
     pub fn columns(&self) -> [f64; 14] {
-        [
-            self.tree_height,
-            self.crown_base_height,
-            self.crown_length,
-            self.crown_ratio,
-            self.crown_volume,
-            self.crown_area,
-            self.projected_area,
-            self.diameter_max,
-            self.diameter_mean,
-            self.hull_volume,
-            self.hull_projected_area,
-            self.centroid[0],
-            self.centroid[1],
-            self.centroid[2],
-        ]
+        COLUMNS.map(|(_, value)| value(self))
     }
 }
 

@@ -38,7 +38,7 @@ pub struct TreeIds {
 pub enum IdError {
     /// The file has no attribute of that name (or, with no name given, none of
     /// [`USUAL_NAMES`]).
-    #[error("{}: {}; the file's attributes: {}; name one with --tree-id",
+    #[error("{}: {}; the file's attributes: {}",
         .path.display(),
         match .name { Some(n) => format!("no attribute '{n}'"), None => format!("no tree id attribute (looked for {})", USUAL_NAMES.join(", ")) },
         if .available.is_empty() { "none".to_string() } else { .available.join(", ") })]
@@ -415,7 +415,10 @@ mod tests {
         assert_eq!(ids.values[0], 7.0);
         assert!(ids.values[1].is_nan());
         let err = text_ids(p, headless, None).unwrap_err().to_string();
-        assert!(err.contains("--tree-id"), "{err}");
+        assert!(
+            err.contains("no tree id attribute") && !err.contains("--"),
+            "{err}"
+        );
         let bad = text_ids(p, b"0 0 0\n", Some("4")).unwrap_err().to_string();
         assert!(bad.contains("line 1") && bad.contains("missing"), "{bad}");
     }

@@ -38,6 +38,8 @@ pub(crate) struct LasPoints {
     pub points: Vec<DVec3>,
     pub classes: Vec<u8>,
     pub format: Format,
+    /// The coordinate reference system the header names ([`crs`]).
+    pub crs: Option<String>,
     /// With `tree_ids` asked for: the ids, read from the same decoded batches as the points.
     pub ids: Option<Result<TreeIds, IdError>>,
 }
@@ -392,6 +394,7 @@ where
         }
     })?;
     let header = reader.header();
+    let crs = crs(header);
     let declared = header.number_of_points();
     let compressed = header.point_format().is_compressed;
     let record_len = u64::from(header.point_format().len());
@@ -455,8 +458,49 @@ where
         points,
         classes,
         format,
+        crs,
         ids: column.map(|c| c.map(|c| c.finish(ids))),
     })
+}
+
+/// The EPSG code a LAS header's GeoTIFF keys or WKT name, as `EPSG:N`.
+fn crs(header: &las::Header) -> Option<String> {
+    for vlr in header.all_vlrs() {
+        let user = vlr.user_id.trim_end_matches('\0');
+        if user != "LASF_Projection" {
+            continue;
+        }
+        if vlr.record_id == 34735 {
+            // GeoKeyDirectory: a header of 4 u16, then entries of 4 u16 (key, location, count,
+            // value); 3072 is ProjectedCSTypeGeoKey, 2048 GeographicTypeGeoKey.
+            let words: Vec<u16> = vlr
+                .data
+                .chunks_exact(2)
+                .map(|b| u16::from_le_bytes([b[0], b[1]]))
+                .collect();
+            for key in [3072, 2048] {
+                let found = words
+                    .get(4..)
+                    .unwrap_or(&[])
+                    .chunks_exact(4)
+                    .find(|e| e[0] == key && e[1] == 0 && e[3] != 0 && e[3] != 32767);
+                if let Some(e) = found {
+                    return Some(format!("EPSG:{}", e[3]));
+                }
+            }
+        }
+        if vlr.record_id == 2112 {
+            let wkt = String::from_utf8_lossy(&vlr.data);
+            // The last AUTHORITY["EPSG","N"] is the whole system's.
+            let at = wkt.rfind("AUTHORITY[\"EPSG\",\"")?;
+            let rest = &wkt[at + 18..];
+            let code: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            if !code.is_empty() {
+                return Some(format!("EPSG:{code}"));
+            }
+        }
+    }
+    None
 }
 
 /// Whether a `las` error is the data running out.

@@ -93,6 +93,9 @@ pub struct Cloud {
     /// PLY, none beyond the points for LAS and LAZ (read in batches from a file). The memory
     /// limit counts them ([`crate::limits::Limits::check`]).
     pub held_bytes: u64,
+    /// The coordinate reference system a LAS or LAZ header names, as `EPSG:N` (from its GeoTIFF
+    /// keys or its WKT); `None` for the other formats.
+    pub crs: Option<String>,
 }
 
 /// Reads the points of a file, choosing the reader by its extension (case-insensitive):
@@ -196,12 +199,12 @@ fn read_checked(
             path: path.to_path_buf(),
         });
     }
-    let (points, classes, format, held_bytes, ids) = match format {
+    let (points, classes, format, held_bytes, ids, crs) = match format {
         Format::Text | Format::Ply => {
             let bytes = read_bytes(path)?;
             let (points, classes, format) = parse_bytes(path, &bytes, format)?;
             let ids = tree_ids.map(|name| ids::ids_from_bytes(path, &bytes, format, name));
-            (points, classes, format, bytes.len() as u64, ids)
+            (points, classes, format, bytes.len() as u64, ids, None)
         }
         Format::Las | Format::Laz => {
             let mut file = std::fs::File::open(path).map_err(|e| ReadError::io(path, e))?;
@@ -210,7 +213,14 @@ fn read_checked(
             check_content(path, &head[..n], format)?;
             let len = file.metadata().map_err(|e| ReadError::io(path, e))?.len();
             let las = las::read_las(path, std::io::BufReader::new(file), len, tree_ids)?;
-            (las.points, Some(las.classes), las.format, 0, las.ids)
+            (
+                las.points,
+                Some(las.classes),
+                las.format,
+                0,
+                las.ids,
+                las.crs,
+            )
         }
     };
     if whole_cloud {
@@ -224,6 +234,7 @@ fn read_checked(
         format,
         source: path.to_path_buf(),
         held_bytes,
+        crs,
     };
     Ok((cloud, ids))
 }
@@ -244,6 +255,7 @@ pub fn read_points_from(bytes: &[u8], format: Format, name: &Path) -> Result<Clo
         format,
         source: name.to_path_buf(),
         held_bytes: bytes.len() as u64,
+        crs: None,
     })
 }
 

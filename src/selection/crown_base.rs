@@ -19,8 +19,9 @@ pub const RUN: usize = 5;
 /// The share of a slice's points within the radius that measures its width.
 pub const WIDTH_QUANTILE: f64 = 0.9;
 
-/// Where the crown starts.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Where the crown starts. Written as `"none"`, `"auto"` or `{"height": metres}`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum CrownBase {
     /// Nowhere below the tree's lowest point: every point is crown.
     #[default]

@@ -20,8 +20,10 @@ pub const DEFAULT_DROPPED_CLASSES: [u8; 3] = [2, 7, 18];
 /// The ground class: points of it under the tree are the ground that heights are measured from.
 pub const GROUND_CLASS: u8 = 2;
 
-/// Which LAS classes the crown is made of (files without classes keep every point).
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// Which LAS classes the crown is made of (files without classes keep every point). Written as
+/// `{"keep": [..]}` or `{"drop": [..]}`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Classes {
     /// Keep only points of these classes.
     Keep(Vec<u8>),
@@ -46,7 +48,7 @@ impl Classes {
 
 /// What part of the cloud becomes the crown. The default drops ground and noise classes and
 /// nothing else (no height range, no outlier removal, no crown base): the whole tree.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Selection {
     /// Points by LAS class.
     pub classes: Classes,

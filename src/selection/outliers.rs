@@ -15,7 +15,7 @@ pub const DEFAULT_K: usize = 8;
 pub const DEFAULT_SIGMAS: f64 = 3.0;
 
 /// Statistical outlier removal's two settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Outliers {
     /// Neighbours per point (the point itself not counted).
     pub k: usize,
