@@ -14,9 +14,7 @@ use std::process::Command;
 
 use crownshape::appearance::Look;
 use crownshape::forest::table::{write_csv, write_geojson, Row};
-use crownshape::forest::{
-    gather, grow, Collect, Folder, ForestError, Reuse, Run, Summary, TreeId,
-};
+use crownshape::forest::{gather, grow, Collect, Folder, ForestError, Reuse, Run, Summary, TreeId};
 use crownshape::{Backend, DVec3, Limits, MeshFormat, Params};
 
 use common::las::{write_plot, IdField};
@@ -59,7 +57,11 @@ fn catalogue(dir: &Path) -> Vec<PathBuf> {
     }
     // Tree 1 (near the origin) again in the far corner's tile.
     for k in 0..6 {
-        points.push(DVec3::new(36.0 + 0.3 * k as f64, 37.0, 12.0 + 0.2 * k as f64));
+        points.push(DVec3::new(
+            36.0 + 0.3 * k as f64,
+            37.0,
+            12.0 + 0.2 * k as f64,
+        ));
         ids.push(1.0);
         classes.push(5);
     }
@@ -100,22 +102,6 @@ fn params(budget: Option<u64>) -> Params {
     }
 }
 
-fn summary(run: &Run, c: &crownshape::forest::Catalogue, inputs: &[PathBuf]) -> Summary {
-    let mut names: Vec<String> = inputs.iter().map(|p| p.display().to_string()).collect();
-    names.sort();
-    Summary {
-        inputs: names,
-        tree_id: c.attribute.clone(),
-        trees: c.trees,
-        points: c.points,
-        points_without_tree: c.without_tree,
-        crs: c.crs.clone(),
-        method: "global".into(),
-        backend: "rust".into(),
-        selection: run.params().selection.clone(),
-    }
-}
-
 /// A table's text with every `seconds` value removed.
 fn without_seconds(path: &Path) -> String {
     let text = fs::read_to_string(path).unwrap();
@@ -146,7 +132,7 @@ fn engine(
 ) -> Result<crownshape::forest::Grew, ForestError> {
     let run = Run::new(&params(budget));
     let catalogue = run.open(inputs, None)?;
-    let summary = summary(&run, &catalogue, inputs);
+    let summary = Summary::new(&run, &catalogue, inputs);
     let folder = Folder::prepare(out, MeshFormat::Ply, Look::default(), Reuse::Refuse).unwrap();
     let grew = run.grow(catalogue, &folder)?;
     folder.finish(&summary, run.alpha_column()).unwrap();
@@ -176,7 +162,10 @@ fn a_catalogue_read_a_group_at_a_time_gives_the_pooled_tables() {
     fs::create_dir_all(&before).unwrap();
     write_csv(&before.join("crowns.csv"), &rows, "alpha").unwrap();
     write_geojson(&before.join("crowns.geojson"), &rows, None).unwrap();
-    assert!(rows.iter().filter(|r| r.is_ok()).count() >= 30, "most trees have a crown");
+    assert!(
+        rows.iter().filter(|r| r.is_ok()).count() >= 30,
+        "most trees have a crown"
+    );
 
     // Unlimited: one read.
     let whole = engine(&inputs, &dir.path().join("whole"), None).unwrap();
@@ -195,8 +184,16 @@ fn a_catalogue_read_a_group_at_a_time_gives_the_pooled_tables() {
 
     for table in ["crowns.csv", "crowns.geojson"] {
         let b = without_seconds(&before.join(table));
-        assert_eq!(b, without_seconds(&dir.path().join("whole").join(table)), "{table}");
-        assert_eq!(b, without_seconds(&dir.path().join("streamed").join(table)), "{table}");
+        assert_eq!(
+            b,
+            without_seconds(&dir.path().join("whole").join(table)),
+            "{table}"
+        );
+        assert_eq!(
+            b,
+            without_seconds(&dir.path().join("streamed").join(table)),
+            "{table}"
+        );
     }
     let json = |d: &str| without_seconds(&dir.path().join(d).join("crowns.json"));
     assert_eq!(json("whole"), json("streamed"));

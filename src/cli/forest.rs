@@ -14,7 +14,7 @@ use anyhow::{bail, Result};
 
 use crownshape::appearance::{Colouring, Look};
 use crownshape::forest::{
-    Folder, FolderError, Grown, Reuse, Row, Run, Sink, Summary, Tree, TreeId,
+    Catalogue, Folder, FolderError, Grown, Reuse, Row, Run, Sink, Summary, Tree, TreeId,
 };
 use crownshape::render::{forest_preview, PreviewTree};
 use crownshape::{DVec3, MeshFormat, Method, Params};
@@ -40,40 +40,8 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     let catalogue = run.open(&a.inputs, a.tree_id.as_deref());
     reading.finish();
     let catalogue = catalogue?;
-    let how = if catalogue.batches > 1 {
-        format!("indexed ({} groups of inputs to read)", catalogue.batches)
-    } else {
-        "read and pooled".to_string()
-    };
-    note(
-        a.quiet,
-        &format!("{how} in {:.2} s", total.elapsed().as_secs_f64()),
-    );
-    if !a.quiet {
-        eprintln!(
-            "crownshape: {} trees (ids from {}), {} of {} points without a tree",
-            catalogue.trees, catalogue.attribute, catalogue.without_tree, catalogue.points
-        );
-    }
-    if a.resume {
-        note(
-            a.quiet,
-            &format!("resuming: {} trees in the journal", folder.earlier()),
-        );
-    }
-    let mut inputs: Vec<String> = a.inputs.iter().map(|p| p.display().to_string()).collect();
-    inputs.sort();
-    let summary = Summary {
-        inputs,
-        tree_id: catalogue.attribute.clone(),
-        trees: catalogue.trees,
-        points: catalogue.points,
-        points_without_tree: catalogue.without_tree,
-        crs: catalogue.crs.clone(),
-        method: format!("{:?}", a.method.method).to_lowercase(),
-        backend: format!("{:?}", a.backend).to_lowercase(),
-        selection: run.params().selection.clone(),
-    };
+    announce(&a, &catalogue, &folder, total);
+    let summary = Summary::new(&run, &catalogue, &a.inputs);
     let sink = Progress {
         folder,
         bar: Indicator::trees(a.quiet, catalogue.trees as u64),
@@ -93,10 +61,14 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     note(
         a.quiet,
         &format!(
-            "every tree done at {:.2} s ({} grown, {} from the journal)",
+            "every tree done at {:.2} s ({} grown, {} from the journal; {} group(s) of inputs, \
+             {} trees released before the last, at most {} points waiting)",
             total.elapsed().as_secs_f64(),
             grew.grown,
-            grew.resumed
+            grew.resumed,
+            grew.streamed.batches,
+            grew.streamed.released_early,
+            grew.streamed.peak_held_points
         ),
     );
     let finished = folder.finish(&summary, run.alpha_column())?;
@@ -125,6 +97,31 @@ pub fn run(a: ForestArgs) -> Result<ExitCode> {
     } else {
         exit::SOME_TREES_FAILED
     }))
+}
+
+/// What the run found in its inputs, on stderr.
+fn announce(a: &ForestArgs, catalogue: &Catalogue, folder: &Folder, start: Instant) {
+    let how = if catalogue.batches > 1 {
+        format!("indexed ({} groups of inputs to read)", catalogue.batches)
+    } else {
+        "read and pooled".to_string()
+    };
+    note(
+        a.quiet,
+        &format!("{how} in {:.2} s", start.elapsed().as_secs_f64()),
+    );
+    if !a.quiet {
+        eprintln!(
+            "crownshape: {} trees (ids from {}), {} of {} points without a tree",
+            catalogue.trees, catalogue.attribute, catalogue.without_tree, catalogue.points
+        );
+    }
+    if a.resume {
+        note(
+            a.quiet,
+            &format!("resuming: {} trees in the journal", folder.earlier()),
+        );
+    }
 }
 
 /// The arguments as checked parameters: the reconstruct command's, for every tree.

@@ -141,50 +141,8 @@ impl Catalogue {
             return Ok(Catalogue::whole(gather(inputs, tree_id)?));
         }
         let index = index(inputs, tree_id)?;
-        let position: Vec<usize> = {
-            let mut p = vec![0; inputs.len()];
-            for (k, &i) in order.iter().enumerate() {
-                p[i] = k;
-            }
-            p
-        };
-        let mut last: HashMap<u64, usize> = HashMap::new();
-        let mut sizes: BTreeMap<u64, (f64, usize)> = BTreeMap::new();
-        for (i, input) in index.inputs.iter().enumerate() {
-            for (&key, &(id, n)) in &input.trees {
-                let at = last.entry(key).or_insert(position[i]);
-                *at = (*at).max(position[i]);
-                sizes.entry(key).or_insert((id, 0)).1 += n;
-            }
-        }
-        if let Some(limit) = budget.bytes {
-            let per_point = HELD_BYTES_PER_POINT + budget.growth_per_point;
-            let largest = if index.per_file {
-                index
-                    .inputs
-                    .iter()
-                    .zip(inputs)
-                    .max_by_key(|(i, _)| i.points)
-                    .map(|(i, p)| (stem(p), i.points))
-            } else {
-                sizes
-                    .values()
-                    .max_by_key(|(_, n)| *n)
-                    .map(|&(id, n)| (TreeId::number(id).label, n))
-            };
-            if let Some((tree, points)) = largest {
-                let needs = (points as u64).saturating_mul(per_point);
-                if needs > limit {
-                    return Err(ForestError::TreeOverBudget {
-                        tree,
-                        points,
-                        needs,
-                        budget: limit,
-                        is_default: budget.is_default,
-                    });
-                }
-            }
-        }
+        let (last, sizes) = index.trees(&order);
+        index.check_largest(inputs, &sizes, budget)?;
         let trees = if index.per_file {
             inputs.len()
         } else {
@@ -261,54 +219,15 @@ impl Stream {
             }
             let paths = &self.inputs[group.clone()];
             let clouds = read_group(paths, self.tree_id.as_deref(), self.per_file)?;
-            let mut ready: Vec<Tree> = Vec::new();
-            if self.per_file {
+            let ready = if self.per_file {
                 let clouds: Vec<Cloud> = clouds.into_iter().map(|(c, _)| c).collect();
-                ready = per_file(paths, clouds)?.trees;
+                per_file(paths, clouds)?.trees
             } else {
-                let pools: Vec<_> = clouds
-                    .into_par_iter()
-                    .map(|(cloud, ids)| {
-                        let ids = ids.unwrap_or_else(|| TreeIds {
-                            attribute: String::new(),
-                            values: Vec::new(),
-                        });
-                        pool_cloud(&cloud, &ids, self.keep_classes).0
-                    })
-                    .collect();
-                for pool in pools {
-                    for (key, mut tree) in pool {
-                        held += tree.1.len();
-                        match pending.entry(key) {
-                            Entry::Vacant(e) => {
-                                e.insert(tree);
-                            }
-                            Entry::Occupied(mut e) => {
-                                let joined = e.get_mut();
-                                joined.1.append(&mut tree.1);
-                                joined.2.append(&mut tree.2);
-                            }
-                        }
-                    }
-                }
-                let done: Vec<u64> = pending
-                    .keys()
-                    .filter(|k| self.last.get(k).is_none_or(|&l| l < group.end))
-                    .copied()
-                    .collect();
-                for key in done {
-                    if let Some((id, points, classes)) = pending.remove(&key) {
-                        held -= points.len();
-                        ready.push(Tree {
-                            id: TreeId::number(id),
-                            points,
-                            classes: self.keep_classes.then_some(classes),
-                        });
-                    }
-                }
-                ready.sort_by(|a, b| a.id.cmp(&b.id));
-                ready.par_iter_mut().for_each(canonical_order);
-            }
+                held += self.pool(clouds, &mut pending);
+                let ready = self.ready(group.end, &mut pending);
+                held -= ready.iter().map(|t| t.points.len()).sum::<usize>();
+                ready
+            };
             out.peak_held_points = out.peak_held_points.max(held);
             if g + 1 < groups {
                 out.released_early += ready.len();
@@ -323,6 +242,65 @@ impl Stream {
             })?;
         }
         Ok(out)
+    }
+}
+
+impl Stream {
+    /// Pool a group's clouds into `pending`; the points added.
+    fn pool(
+        &self,
+        clouds: Vec<(Cloud, Option<TreeIds>)>,
+        pending: &mut BTreeMap<u64, Pooling>,
+    ) -> usize {
+        let pools: Vec<_> = clouds
+            .into_par_iter()
+            .map(|(cloud, ids)| {
+                let ids = ids.unwrap_or_else(|| TreeIds {
+                    attribute: String::new(),
+                    values: Vec::new(),
+                });
+                pool_cloud(&cloud, &ids, self.keep_classes).0
+            })
+            .collect();
+        let mut added = 0;
+        for pool in pools {
+            for (key, mut tree) in pool {
+                added += tree.1.len();
+                match pending.entry(key) {
+                    Entry::Vacant(e) => {
+                        e.insert(tree);
+                    }
+                    Entry::Occupied(mut e) => {
+                        let joined = e.get_mut();
+                        joined.1.append(&mut tree.1);
+                        joined.2.append(&mut tree.2);
+                    }
+                }
+            }
+        }
+        added
+    }
+
+    /// The pending trees whose last input is before `end`, taken out, sorted by id, each in
+    /// canonical order.
+    fn ready(&self, end: usize, pending: &mut BTreeMap<u64, Pooling>) -> Vec<Tree> {
+        let done: Vec<u64> = pending
+            .keys()
+            .filter(|k| self.last.get(k).is_none_or(|&l| l < end))
+            .copied()
+            .collect();
+        let mut ready: Vec<Tree> = done
+            .into_iter()
+            .filter_map(|key| pending.remove(&key))
+            .map(|(id, points, classes)| Tree {
+                id: TreeId::number(id),
+                points,
+                classes: self.keep_classes.then_some(classes),
+            })
+            .collect();
+        ready.sort_by(|a, b| a.id.cmp(&b.id));
+        ready.par_iter_mut().for_each(canonical_order);
+        ready
     }
 }
 
@@ -365,6 +343,66 @@ struct Index {
     inputs: Vec<Indexed>,
     attribute: String,
     per_file: bool,
+}
+
+impl Index {
+    /// Each tree's last input (its position in the reading `order`) and its id and points.
+    #[allow(clippy::type_complexity)]
+    fn trees(&self, order: &[usize]) -> (HashMap<u64, usize>, BTreeMap<u64, (f64, usize)>) {
+        let mut position = vec![0; order.len()];
+        for (k, &i) in order.iter().enumerate() {
+            position[i] = k;
+        }
+        let mut last: HashMap<u64, usize> = HashMap::new();
+        let mut sizes: BTreeMap<u64, (f64, usize)> = BTreeMap::new();
+        for (i, input) in self.inputs.iter().enumerate() {
+            for (&key, &(id, n)) in &input.trees {
+                let at = last.entry(key).or_insert(position[i]);
+                *at = (*at).max(position[i]);
+                sizes.entry(key).or_insert((id, 0)).1 += n;
+            }
+        }
+        (last, sizes)
+    }
+
+    /// [`ForestError::TreeOverBudget`] when the largest tree would not fit the budget pooled
+    /// and growing.
+    fn check_largest(
+        &self,
+        inputs: &[PathBuf],
+        sizes: &BTreeMap<u64, (f64, usize)>,
+        budget: Budget,
+    ) -> Result<(), ForestError> {
+        let Some(limit) = budget.bytes else {
+            return Ok(());
+        };
+        let largest = if self.per_file {
+            self.inputs
+                .iter()
+                .zip(inputs)
+                .max_by_key(|(i, _)| i.points)
+                .map(|(i, p)| (stem(p), i.points))
+        } else {
+            sizes
+                .values()
+                .max_by_key(|(_, n)| *n)
+                .map(|&(id, n)| (TreeId::number(id).label, n))
+        };
+        let Some((tree, points)) = largest else {
+            return Ok(());
+        };
+        let needs = (points as u64).saturating_mul(HELD_BYTES_PER_POINT + budget.growth_per_point);
+        if needs > limit {
+            return Err(ForestError::TreeOverBudget {
+                tree,
+                points,
+                needs,
+                budget: limit,
+                is_default: budget.is_default,
+            });
+        }
+        Ok(())
+    }
 }
 
 /// The index pass: each input read (side by side) and reduced to its trees' sizes at once, so

@@ -12,11 +12,13 @@ use std::sync::Mutex;
 
 use serde::Serialize;
 
-use super::run::Sink;
+use super::catalogue::Catalogue;
+use super::run::{Run, Sink};
 use super::table::{file_stem, CsvWriter, GeojsonWriter, Row};
 use super::{Grown, TreeId};
 use crate::appearance::Look;
 use crate::output::{write_atomically, GltfNode, GltfScene, MeshFormat, WriteError, WriteOptions};
+use crate::params::Method;
 use crate::selection::Selection;
 
 /// In `DIR/trees`: the rows of the finished trees, one JSON line each, in the order the trees
@@ -147,6 +149,32 @@ pub struct Finished {
     pub crowns: usize,
     /// The scene, when one was written.
     pub scene: Option<PathBuf>,
+}
+
+impl Summary {
+    /// The summary of a run of `run` over `inputs`, as `catalogue` indexed them: the inputs
+    /// sorted (so the file does not depend on their order), the method and backend by name, the
+    /// selection as its values.
+    pub fn new(run: &Run, catalogue: &Catalogue, inputs: &[PathBuf]) -> Summary {
+        let mut inputs: Vec<String> = inputs.iter().map(|p| p.display().to_string()).collect();
+        inputs.sort();
+        let params = run.params();
+        Summary {
+            inputs,
+            tree_id: catalogue.attribute.clone(),
+            trees: catalogue.trees,
+            points: catalogue.points,
+            points_without_tree: catalogue.without_tree,
+            crs: catalogue.crs.clone(),
+            method: match params.method {
+                Method::Global { .. } => "global",
+                Method::Local { .. } => "local",
+            }
+            .to_string(),
+            backend: params.backend.as_str().to_string(),
+            selection: params.selection.clone(),
+        }
+    }
 }
 
 #[derive(Serialize)]
