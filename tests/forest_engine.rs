@@ -27,6 +27,18 @@ const TILE: f64 = 10.0;
 /// tree 1 again in the last tile (an id that comes back far away). Each point goes to the tile
 /// its x and y fall in; tiles are written in a shuffled order of names.
 fn catalogue(dir: &Path) -> Vec<PathBuf> {
+    catalogue_with(
+        dir,
+        IdField::Extra {
+            name: "treeID",
+            kind: 10,
+            no_data: None,
+        },
+    )
+}
+
+/// [`catalogue`] with the ids stored as `field`.
+fn catalogue_with(dir: &Path, field: IdField) -> Vec<PathBuf> {
     fs::create_dir_all(dir).unwrap();
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut next = move || {
@@ -79,11 +91,6 @@ fn catalogue(dir: &Path) -> Vec<PathBuf> {
             let p: Vec<DVec3> = inside.iter().map(|&k| points[k]).collect();
             let c: Vec<u8> = inside.iter().map(|&k| classes[k]).collect();
             let t: Vec<f64> = inside.iter().map(|&k| ids[k]).collect();
-            let field = IdField::Extra {
-                name: "treeID",
-                kind: 10,
-                no_data: None,
-            };
             write_plot(&path, &p, &c, &t, field);
             paths.push(path);
         }
@@ -367,4 +374,37 @@ fn the_lidr_plot_cut_into_tiles_streams_to_the_pooled_tables() {
             "{table}"
         );
     }
+}
+
+#[test]
+fn ids_in_point_source_id_stream_as_they_pool() {
+    // The index pass reads a LAZ tile's ids alone (the layer they are in); here the ids are in
+    // point_source_id, not in extra bytes.
+    let dir = tempfile::tempdir().unwrap();
+    let inputs = catalogue_with(&dir.path().join("tiles"), IdField::PointSourceId);
+    let run = Run::new(&params(None));
+    let tree_id = Some("point_source_id");
+    let forest = gather(&inputs, tree_id).unwrap();
+    assert_eq!(forest.trees.len(), 36);
+    let rows: Vec<Row> = grow(forest, run.params(), |g| Row::of(&g));
+    let points: usize = inputs
+        .iter()
+        .map(|p| crownshape::read_points(p).map_or(0, |c| c.points.len()))
+        .sum();
+    let run = Run::new(&params(Some(points as u64 * 64 / 3)));
+    let catalogue = run.open(&inputs, tree_id).unwrap();
+    assert!(catalogue.batches >= 3);
+    assert_eq!(catalogue.trees, 36);
+    assert_eq!(catalogue.attribute, "point_source_id");
+    let sink = Collect::new(None, "ply", false).unwrap();
+    run.grow(catalogue, &sink).unwrap();
+    let strip = |r: &Row| Row {
+        seconds: 0.0,
+        ..r.clone()
+    };
+    let (streamed, _) = sink.finish();
+    assert_eq!(
+        streamed.iter().map(strip).collect::<Vec<_>>(),
+        rows.iter().map(strip).collect::<Vec<_>>()
+    );
 }

@@ -23,7 +23,7 @@ use super::{
     Pooling, Tree, TreeId,
 };
 use crate::points::ids::TreeIds;
-use crate::points::read_points_and_ids;
+use crate::points::{read_ids_only, read_points_and_ids};
 use crate::points::{Cloud, Format};
 
 /// Bytes a point costs while its input is read and pooled: the cloud's point and class, its
@@ -413,6 +413,18 @@ fn index(inputs: &[PathBuf], tree_id: Option<&str>) -> Result<Index, ForestError
     let read: Vec<One> = inputs
         .par_iter()
         .map(|path| {
+            if let Some((points, crs, ids)) = read_ids_only(path, tree_id)? {
+                let ids = input_ids(path, points, ids, tree_id, several)?;
+                let (trees, without_tree) = ids.as_ref().map(pool_counts).unwrap_or_default();
+                let indexed = Indexed {
+                    points,
+                    classes: true,
+                    crs,
+                    without_tree,
+                    trees,
+                };
+                return Ok((indexed, ids.map(|i| i.attribute)));
+            }
             let (cloud, ids) = read_points_and_ids(path, tree_id)?;
             let ids = input_ids(path, cloud.points.len(), ids, tree_id, several);
             let (trees, without_tree, attribute) = match ids {

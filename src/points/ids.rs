@@ -313,6 +313,31 @@ impl LasIdColumn {
         }
     }
 
+    /// The LAZ layers the ids are in (with the x, y layer, which is always decoded).
+    pub(crate) fn layers(&self) -> laz::DecompressionSelection {
+        let base = laz::DecompressionSelection::base();
+        match self.source {
+            IdSource::Extra { .. } => base.decompress_extra_bytes(),
+            IdSource::PointSourceId => base.decompress_point_source_id(),
+            IdSource::UserData => base.decompress_user_data(),
+        }
+    }
+
+    /// Append the ids of raw records of LAS 1.4's point formats 6 to 10 (`record_len` bytes
+    /// each: the user data at byte 17, the point source id at bytes 20 and 21) to `values`.
+    pub(crate) fn extend_raw(&self, records: &[u8], record_len: usize, values: &mut Vec<f64>) {
+        let nonzero = |v: f64| if v == 0.0 { f64::NAN } else { v };
+        let records = records.chunks_exact(record_len.max(1));
+        match &self.source {
+            IdSource::Extra { dim, standard } => {
+                values.extend(records.map(|r| dim.value(r.get(*standard..).unwrap_or(&[]))))
+            }
+            IdSource::PointSourceId => values
+                .extend(records.map(|r| nonzero(f64::from(u16::from_le_bytes([r[20], r[21]]))))),
+            IdSource::UserData => values.extend(records.map(|r| nonzero(f64::from(r[17])))),
+        }
+    }
+
     /// The ids read, under the attribute's name.
     pub(crate) fn finish(self, values: Vec<f64>) -> TreeIds {
         TreeIds {

@@ -549,6 +549,136 @@ fn check_point_records(
     Ok(())
 }
 
+/// What the forest's index pass needs of a LAZ file, read without its coordinates: its points,
+/// its CRS and its tree ids.
+pub(crate) struct LazIds {
+    pub points: usize,
+    pub crs: Option<String>,
+    pub ids: Result<TreeIds, IdError>,
+}
+
+/// The tree ids of a LAZ file in one of LAS 1.4's layered point formats (6 to 10), decoding
+/// only the layers the ids are in (and the x, y layer, which the format always decodes): the
+/// index pass of a catalogue reads every tile twice, and this makes its first read cheaper.
+/// `None` where that does not apply (not LAZ, an older point format, no LASzip record) or where
+/// the header's scale and offset would let a coordinate out of the accepted range: there the
+/// caller reads the file whole, so that every check still happens in the first read.
+///
+/// # Errors
+/// As [`read_las`]'s, for the parts of the file read here.
+pub(crate) fn read_laz_ids(
+    path: &Path,
+    tree_id: Option<&str>,
+) -> Result<Option<LazIds>, ReadError> {
+    let io = |e| ReadError::io(path, e);
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let raw = las::raw::Header::read_from(&mut file).map_err(|source| ReadError::Las {
+        path: path.to_path_buf(),
+        point: None,
+        source,
+    })?;
+    check_raw_header(path, &raw, file_len, &mut file)?;
+    file.rewind().map_err(io)?;
+    let Ok(reader) = guard(path, "las", || {
+        las::Reader::new(std::io::BufReader::new(file)).map_err(|source| ReadError::Las {
+            path: path.to_path_buf(),
+            point: None,
+            source,
+        })
+    }) else {
+        return Ok(None);
+    };
+    let header = reader.header();
+    let format = *header.point_format();
+    let layered = format.to_u8().is_ok_and(|f| f >= 6);
+    if !format.is_compressed || !layered || !coordinates_in_range(header) {
+        return Ok(None);
+    }
+    let Some(laszip) = header.all_vlrs().find(|v| {
+        v.user_id.trim_end_matches('\0') == laz::LazVlr::USER_ID
+            && v.record_id == laz::LazVlr::RECORD_ID
+    }) else {
+        return Ok(None);
+    };
+    let Ok(laszip) = laz::LazVlr::from_buffer(&laszip.data) else {
+        return Ok(None);
+    };
+    let declared = header.number_of_points();
+    if declared == 0 {
+        return Ok(None);
+    }
+    let crs = crs(header);
+    let points = usize::try_from(declared).unwrap_or(usize::MAX);
+    let column = match LasIdColumn::choose(path, header, tree_id) {
+        Ok(c) => c,
+        Err(e) => {
+            return Ok(Some(LazIds {
+                points,
+                crs,
+                ids: Err(e),
+            }))
+        }
+    };
+    let record_len = usize::from(format.len());
+    let mut input = std::fs::File::open(path).map_err(io)?;
+    input
+        .seek(SeekFrom::Start(u64::from(raw.offset_to_point_data)))
+        .map_err(io)?;
+    let values = guard(path, "laz", || {
+        let truncated = |point| ReadError::LasTruncated {
+            path: path.to_path_buf(),
+            point,
+            declared,
+        };
+        let mut decoder = laz::LasZipDecompressor::selective(
+            std::io::BufReader::new(input),
+            laszip,
+            column.layers(),
+        )
+        .map_err(|_| truncated(0))?;
+        let batch = (BATCH_BYTES / record_len.max(1) as u64).clamp(1, BATCH);
+        let mut values = Vec::with_capacity(points.min(file_len as usize));
+        let mut buffer = vec![0u8; batch as usize * record_len];
+        let mut read = 0u64;
+        while read < declared {
+            let n = (declared - read).min(batch) as usize;
+            let records = &mut buffer[..n * record_len];
+            decoder.decompress_many(records).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                    truncated(read)
+                } else {
+                    ReadError::Las {
+                        path: path.to_path_buf(),
+                        point: Some(read),
+                        source: las::Error::Io(e),
+                    }
+                }
+            })?;
+            column.extend_raw(records, record_len, &mut values);
+            read += n as u64;
+        }
+        Ok(values)
+    })?;
+    Ok(Some(LazIds {
+        points,
+        crs,
+        ids: Ok(column.finish(values)),
+    }))
+}
+
+/// Whether every coordinate the header's scales and offsets allow is inside the accepted range
+/// ([`super::range`]): below the largest magnitude, and zero or above the smallest.
+fn coordinates_in_range(header: &las::Header) -> bool {
+    let t = header.transforms();
+    [t.x, t.y, t.z].iter().all(|t| {
+        let largest = t.offset.abs() + t.scale.abs() * f64::from(i32::MAX) + 1.0;
+        largest < super::range::MAX_COORDINATE
+            && t.scale.abs() >= 1e-20
+            && (t.offset == 0.0 || t.offset.abs() >= 1e-10)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -182,6 +182,24 @@ pub fn check_points(name: &Path, points: &[DVec3], whole: bool) -> Result<(), Re
     }
 }
 
+/// A LAZ file's point count, CRS and tree ids, read without decoding its coordinates where its
+/// format allows (LAS 1.4's layered point formats); `None` where it does not, or for other
+/// formats: then read the file whole. For the forest's index pass, which reads every tile again
+/// afterwards.
+///
+/// # Errors
+/// As [`read_points_and_ids`], for what is read.
+#[allow(clippy::type_complexity)]
+pub(crate) fn read_ids_only(
+    path: &Path,
+    tree_id: Option<&str>,
+) -> Result<Option<(usize, Option<String>, Result<ids::TreeIds, ids::IdError>)>, ReadError> {
+    if format_of(path)? != Format::Laz && format_of(path)? != Format::Las {
+        return Ok(None);
+    }
+    Ok(las::read_laz_ids(path, tree_id)?.map(|r| (r.points, r.crs, r.ids)))
+}
+
 /// The tree ids a read gives beside the points, when asked for.
 type WithIds = Option<Result<ids::TreeIds, ids::IdError>>;
 
