@@ -526,10 +526,11 @@ fn forest<'py>(
         Some(c) => Some(borrowed("classes", c)?),
         None => None,
     };
-    let sink = Collect::new(meshes_dir.as_deref(), format.extension(), keep_meshes).map_err(|e| {
-        let dir = meshes_dir.as_deref().unwrap_or(Path::new("")).display();
-        PyOSError::new_err(format!("cannot create {dir}: {e}"))
-    })?;
+    let sink =
+        Collect::new(meshes_dir.as_deref(), format.extension(), keep_meshes).map_err(|e| {
+            let dir = meshes_dir.as_deref().unwrap_or(Path::new("")).display();
+            PyOSError::new_err(format!("cannot create {dir}: {e}"))
+        })?;
     let work = || -> Result<(), PyErr> {
         check_points(Path::new("points"), xyz, false).map_err(|e| to_py(Error::Read(e)))?;
         let catalogue = run
