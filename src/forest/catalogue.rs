@@ -11,7 +11,6 @@
 //! far away, and the inputs' own order would make memory depend on the order they were given.
 //! The trees are the ones [`super::gather`] pools, point for point, so the crowns are too.
 
-use std::collections::btree_map::Entry;
 use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -19,8 +18,8 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::{
-    canonical_order, gather, ids_attribute, input_ids, per_file, pool_cloud, Forest, ForestError,
-    Pooling, Tree, TreeId,
+    canonical_order, gather, ids_attribute, input_ids, join, per_file, pool_cloud, Forest,
+    ForestError, Pooling, Tree, TreeId,
 };
 use crate::points::ids::TreeIds;
 use crate::points::{read_ids_only, read_points_and_ids};
@@ -262,23 +261,7 @@ impl Stream {
                 pool_cloud(&cloud, &ids, self.keep_classes).0
             })
             .collect();
-        let mut added = 0;
-        for pool in pools {
-            for (key, mut tree) in pool {
-                added += tree.1.len();
-                match pending.entry(key) {
-                    Entry::Vacant(e) => {
-                        e.insert(tree);
-                    }
-                    Entry::Occupied(mut e) => {
-                        let joined = e.get_mut();
-                        joined.1.append(&mut tree.1);
-                        joined.2.append(&mut tree.2);
-                    }
-                }
-            }
-        }
-        added
+        pools.into_iter().map(|pool| join(pending, pool)).sum()
     }
 
     /// The pending trees whose last input is before `end`, taken out, sorted by id, each in

@@ -362,18 +362,7 @@ fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
     let mut without_tree = 0;
     for (pool, without) in pools {
         without_tree += without;
-        for (key, mut tree) in pool {
-            match by_id.entry(key) {
-                Entry::Vacant(e) => {
-                    e.insert(tree);
-                }
-                Entry::Occupied(mut e) => {
-                    let joined = e.get_mut();
-                    joined.1.append(&mut tree.1);
-                    joined.2.append(&mut tree.2);
-                }
-            }
-        }
+        join(&mut by_id, pool);
     }
     let mut trees: Vec<Tree> = by_id
         .into_values()
@@ -391,6 +380,26 @@ fn pooled(clouds: Vec<Cloud>, ids: Vec<TreeIds>, attribute: String) -> Forest {
         points: 0,
         crs: None,
     }
+}
+
+/// Join one cloud's trees into `by_id` (a tree already there gets the new points appended);
+/// returns the points joined.
+fn join(by_id: &mut BTreeMap<u64, Pooling>, pool: BTreeMap<u64, Pooling>) -> usize {
+    let mut joined_points = 0;
+    for (key, mut tree) in pool {
+        joined_points += tree.1.len();
+        match by_id.entry(key) {
+            Entry::Vacant(e) => {
+                e.insert(tree);
+            }
+            Entry::Occupied(mut e) => {
+                let joined = e.get_mut();
+                joined.1.append(&mut tree.1);
+                joined.2.append(&mut tree.2);
+            }
+        }
+    }
+    joined_points
 }
 
 /// The pool of one cloud (see [`Pool`]); classes are kept only when every cloud has them.

@@ -194,7 +194,7 @@ pub(crate) fn read_ids_only(
     path: &Path,
     tree_id: Option<&str>,
 ) -> Result<Option<(usize, Option<String>, Result<ids::TreeIds, ids::IdError>)>, ReadError> {
-    if format_of(path)? != Format::Laz && format_of(path)? != Format::Las {
+    if !matches!(format_of(path)?, Format::Las | Format::Laz) {
         return Ok(None);
     }
     Ok(las::read_laz_ids(path, tree_id)?.map(|r| (r.points, r.crs, r.ids)))
