@@ -17,7 +17,7 @@ use crate::error::{Error, SelectionError};
 use crate::manifold::ManifoldReport;
 use crate::metrics::{measure, Heights, Hull, Metrics, Projection};
 use crate::output::{write_mesh, write_points, WriteOptions};
-use crate::params::{Method, Params, Progress, Stage};
+use crate::params::{Method, Params, ParamsError, Progress, Stage};
 use crate::pipeline::{prepare_with, Extracted, Prepared, Search};
 use crate::points::{Cloud, Spread};
 use crate::selection::{lowest, select, Selected, SelectionReport};
@@ -375,6 +375,28 @@ pub fn read_points(path: impl AsRef<Path>) -> Result<Cloud, Error> {
 /// failed backend; [`Error::NoValidAlpha`] when the global search finds no valid alpha.
 pub fn reconstruct(points: &[DVec3], params: &Params) -> Result<Crown, Error> {
     run(Input::borrowed(points), 0, params)
+}
+
+/// [`reconstruct`] points with their LAS classes, `classes[i]` the class of `points[i]` (as
+/// [`Cloud::classes`]): the selection's classes apply, and the metrics' ground is the class-2
+/// points', as for a LAS file's cloud.
+///
+/// # Errors
+/// As [`reconstruct`]; [`Error::Params`] when `classes` is not one per point.
+pub fn reconstruct_classified(
+    points: &[DVec3],
+    classes: &[u8],
+    params: &Params,
+) -> Result<Crown, Error> {
+    if classes.len() != points.len() {
+        return Err(Error::Params(ParamsError::Classes {
+            points: points.len(),
+            classes: classes.len(),
+        }));
+    }
+    let mut input = Input::borrowed(points);
+    input.classes = Some(classes.to_vec());
+    run(input, 0, params)
 }
 
 /// [`reconstruct`] a cloud read by [`read_points`], taking it: its points are freed once they

@@ -117,7 +117,8 @@ pub use alpha_search::{Alpha0, Criterion, LocalOptions, LocalStats, NoValidAlpha
 pub use boundary::Mesh;
 pub use classification::Interval;
 pub use crown::{
-    read_points, reconstruct, reconstruct_cloud, Crown, GlobalComparison, InputPoint, Timings,
+    read_points, reconstruct, reconstruct_classified, reconstruct_cloud, Crown, GlobalComparison,
+    InputPoint, Timings,
 };
 pub use error::{Error, SelectionError};
 /// The vector type of every point and vertex (the `glam` crate's), re-exported so callers need

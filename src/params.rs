@@ -331,6 +331,14 @@ pub enum ParamsError {
     /// A point selection that cannot be run.
     #[error(transparent)]
     Selection(#[from] SelectionParamsError),
+    /// Classes given beside points ([`crate::reconstruct_classified`]), not one per point.
+    #[error("{points} points but {classes} classes: give one class per point")]
+    Classes {
+        /// The points given.
+        points: usize,
+        /// The classes given.
+        classes: usize,
+    },
 }
 
 impl Params {

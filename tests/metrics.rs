@@ -547,3 +547,35 @@ fn ground_points_of_a_classified_plot_are_dropped_by_default() {
     let all = reconstruct_cloud(read_points(&path).unwrap(), &keep_all).unwrap();
     assert_eq!(all.selection().points_used, s.points_in);
 }
+
+#[test]
+fn points_with_their_classes_give_the_read_clouds_crown() {
+    // reconstruct_classified (the R package's path for a table with a Classification column)
+    // against reconstruct_cloud of the file: the same selection, ground and crown.
+    let Some(path) = common::data::scan("lidr_mixedconifer_als_plot.laz") else {
+        return;
+    };
+    let cloud = read_points(&path).unwrap();
+    let (points, classes) = (cloud.points.clone(), cloud.classes.clone().unwrap());
+    assert!(classes.contains(&2));
+    let params = Params::default();
+    let from_file = reconstruct_cloud(cloud, &params).unwrap();
+    let given = crownshape::reconstruct_classified(&points, &classes, &params).unwrap();
+    assert_eq!(given.mesh(), from_file.mesh());
+    assert_eq!(given.selection(), from_file.selection());
+    assert_eq!(given.metrics(), from_file.metrics());
+    assert_eq!(given.selection().ground, "ground points");
+    // Without the classes the ground is the lowest point's.
+    let unclassified = crownshape::reconstruct(&points, &params).unwrap();
+    assert_eq!(unclassified.selection().ground, "lowest point");
+    let e = crownshape::reconstruct_classified(&points, &classes[1..], &params).unwrap_err();
+    assert!(matches!(e, crownshape::Error::Params(_)), "{e}");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{} points but {} classes: give one class per point",
+            points.len(),
+            points.len() - 1
+        )
+    );
+}
