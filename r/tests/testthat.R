@@ -1,0 +1,3 @@
+library(testthat)
+library(crownshape)
+test_check("crownshape")
