@@ -56,15 +56,7 @@ pub(crate) fn read_las<R>(
 where
     R: Read + Seek + Send + Sync + 'static,
 {
-    let io = |e| ReadError::io(path, e);
-    input.rewind().map_err(io)?;
-    let raw = las::raw::Header::read_from(&mut input).map_err(|source| ReadError::Las {
-        path: path.to_path_buf(),
-        point: None,
-        source,
-    })?;
-    check_raw_header(path, &raw, file_len, &mut input)?;
-    input.rewind().map_err(io)?;
+    let raw = open_header(path, &mut input, file_len)?;
     let slot = std::sync::Mutex::new(Some(input));
     let decode = || {
         let taken = slot.lock().ok().and_then(|mut s| s.take());
@@ -170,6 +162,26 @@ fn read_u64_at<R: Read + Seek>(input: &mut R, position: u64, file_len: u64) -> O
 }
 
 /// Checks the sizes in the header that the `las` and `laz` crates trust.
+/// The raw header of a LAS/LAZ input, read from its start and checked against the file
+/// ([`check_raw_header`]); the input is left at its start again, for the `las` reader. Both
+/// readers ([`read_las`], [`read_laz_ids`]) open a file this way.
+fn open_header<R: Read + Seek>(
+    path: &Path,
+    input: &mut R,
+    file_len: u64,
+) -> Result<las::raw::Header, ReadError> {
+    let io = |e| ReadError::io(path, e);
+    input.rewind().map_err(io)?;
+    let raw = las::raw::Header::read_from(&mut *input).map_err(|source| ReadError::Las {
+        path: path.to_path_buf(),
+        point: None,
+        source,
+    })?;
+    check_raw_header(path, &raw, file_len, input)?;
+    input.rewind().map_err(io)?;
+    Ok(raw)
+}
+
 fn check_raw_header<R: Read + Seek>(
     path: &Path,
     raw: &las::raw::Header,
@@ -573,13 +585,7 @@ pub(crate) fn read_laz_ids(
     let io = |e| ReadError::io(path, e);
     let mut file = std::fs::File::open(path).map_err(io)?;
     let file_len = file.metadata().map_err(io)?.len();
-    let raw = las::raw::Header::read_from(&mut file).map_err(|source| ReadError::Las {
-        path: path.to_path_buf(),
-        point: None,
-        source,
-    })?;
-    check_raw_header(path, &raw, file_len, &mut file)?;
-    file.rewind().map_err(io)?;
+    let raw = open_header(path, &mut file, file_len)?;
     let Ok(reader) = guard(path, "las", || {
         las::Reader::new(std::io::BufReader::new(file)).map_err(|source| ReadError::Las {
             path: path.to_path_buf(),

@@ -89,28 +89,29 @@ fn cs_reconstruct_start(
     path: Robj,
     options: List,
 ) -> Robj {
-    let params = match options::params(&options, false) {
-        Ok(p) => p,
-        Err(f) => return failure(&f),
-    };
+    reconstruct_start(&x, &y, &z, &classes, &path, &options).unwrap_or_else(|f| failure(&f))
+}
+
+fn reconstruct_start(
+    x: &Robj,
+    y: &Robj,
+    z: &Robj,
+    classes: &Robj,
+    path: &Robj,
+    options: &List,
+) -> Result<Robj, Failure> {
+    let params = options::params(options, false)?;
     let cancel = params.cancel.clone();
     if let Some(path) = path.as_str() {
         let path = PathBuf::from(path);
-        return Job::start(cancel, move || {
+        return Ok(Job::start(cancel, move || {
             let crown = crownshape::read_points(&path)
                 .and_then(|cloud| crownshape::reconstruct_cloud(cloud, &params));
             Outcome::Crown(Box::new(crown.map_err(|e| Failure::of_error(&e))))
-        });
+        }));
     }
-    let points = match interleave(&x, &y, &z) {
-        Ok(p) => p,
-        Err(f) => return failure(&f),
-    };
-    let classes = match convert::classes(&classes, points.len()) {
-        Ok(c) => c,
-        Err(f) => return failure(&f),
-    };
-    Job::start(cancel, move || {
+    let (points, classes) = points_and_classes(x, y, z, classes)?;
+    Ok(Job::start(cancel, move || {
         let crown = check_points(std::path::Path::new("x"), &points, true)
             .map_err(Error::Read)
             .and_then(|()| match &classes {
@@ -118,7 +119,19 @@ fn cs_reconstruct_start(
                 None => crownshape::reconstruct(&points, &params),
             });
         Outcome::Crown(Box::new(crown.map_err(|e| Failure::of_error(&e))))
-    })
+    }))
+}
+
+/// The points from three columns (or a matrix) and their classes (or NULL), checked.
+fn points_and_classes(
+    x: &Robj,
+    y: &Robj,
+    z: &Robj,
+    classes: &Robj,
+) -> Result<(Vec<DVec3>, Option<Vec<u8>>), Failure> {
+    let points = interleave(x, y, z)?;
+    let classes = convert::classes(classes, points.len())?;
+    Ok((points, classes))
 }
 
 /// Start a crown for every tree: of the points `x`, `y`, `z` with their `ids` (and `classes` or
@@ -137,51 +150,41 @@ fn cs_forest_start(
     meshes: Robj,
     options: List,
 ) -> Robj {
-    let params = match options::params(&options, true) {
-        Ok(p) => p,
-        Err(f) => return failure(&f),
+    let source = match paths.as_str_vector() {
+        Some(paths) => Ok(Source::Files(
+            paths.into_iter().map(PathBuf::from).collect(),
+        )),
+        None => points_and_classes(&x, &y, &z, &classes).and_then(|(points, classes)| {
+            let ids = convert::ids(&ids, points.len())?;
+            Ok(Source::Points(points, ids, classes))
+        }),
     };
-    let format = match options::mesh_format(&options) {
-        Ok(f) => f,
-        Err(f) => return failure(&f),
-    };
+    source
+        .and_then(|source| forest_start(source, tree_id.as_str(), meshes.as_str(), &options))
+        .unwrap_or_else(|f| failure(&f))
+}
+
+fn forest_start(
+    catalogue: Source,
+    tree_id: Option<&str>,
+    meshes: Option<&str>,
+    options: &List,
+) -> Result<Robj, Failure> {
+    let params = options::params(options, true)?;
+    let format = options::mesh_format(options)?;
     let run = Run::new(&params);
-    let tree_id = tree_id.as_str().map(str::to_string);
-    let sink = match Collect::new(
-        meshes.as_str().map(std::path::Path::new),
-        format.extension(),
-        false,
-    ) {
-        Ok(s) => s,
-        Err(e) => {
-            let dir = meshes.as_str().unwrap_or_default();
-            return failure(&Failure::new(
+    let tree_id = tree_id.map(str::to_string);
+    let sink =
+        Collect::new(meshes.map(std::path::Path::new), format.extension(), false).map_err(|e| {
+            let dir = meshes.unwrap_or_default();
+            Failure::new(
                 "crownshape_write_error",
                 format!("cannot create {dir}: {e}"),
-            ));
-        }
-    };
+            )
+        })?;
     let threads = params.threads;
     let cancel = params.cancel.clone();
-    let catalogue = if let Some(paths) = paths.as_str_vector() {
-        let paths: Vec<PathBuf> = paths.into_iter().map(PathBuf::from).collect();
-        Source::Files(paths)
-    } else {
-        let points = match interleave(&x, &y, &z) {
-            Ok(p) => p,
-            Err(f) => return failure(&f),
-        };
-        let ids = match convert::ids(&ids, points.len()) {
-            Ok(i) => i,
-            Err(f) => return failure(&f),
-        };
-        let classes = match convert::classes(&classes, points.len()) {
-            Ok(c) => c,
-            Err(f) => return failure(&f),
-        };
-        Source::Points(points, ids, classes)
-    };
-    Job::start(cancel, move || {
+    Ok(Job::start(cancel, move || {
         let grow = || -> std::result::Result<Option<String>, Failure> {
             let (catalogue, crs) = match catalogue {
                 Source::Files(paths) => {
@@ -216,7 +219,7 @@ fn cs_forest_start(
         let crs = grow();
         let alpha_column = run.alpha_column();
         Outcome::Forest(crs.map(|crs| (sink.finish().0, crs, alpha_column)))
-    })
+    }))
 }
 
 /// What a forest is grown from.
